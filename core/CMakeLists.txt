@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# core/: TetMesh, boundary, geometry, input checks (Eigen, OpenMesh; CGAL kernel for exact orientation).
+add_library(ballmap_core STATIC
+  src/boundary.cpp
+  src/geometry.cpp
+  src/normalize.cpp
+  src/orientation.cpp
+  src/topology.cpp
+  src/check.cpp
+  src/summary.cpp
+)
+target_include_directories(ballmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ballmap_core PUBLIC Eigen3::Eigen OpenMeshCore PRIVATE CGAL::CGAL)
