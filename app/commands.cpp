@@ -12,8 +12,9 @@ namespace ballmap::app {
 
 MeshFile load_checked_mesh(const std::string& path, const SurfaceMeshingOptions& surface) {
   MeshFile file = read_mesh(path, surface);
-  for (const std::string& note : file.notes) std::cerr << path << ": " << note << "\n";
   const CheckResult check = check_mesh(file.mesh, path, CheckOptions{file.index_base});
+  // Notes only once the mesh is accepted: a rejected file gets its one-line fault alone.
+  for (const std::string& note : file.notes) std::cerr << path << ": " << note << "\n";
   for (const std::string& warning : check.warnings) std::cerr << path << ": warning: " << warning << "\n";
   // Keep the point data of the vertices that survived the check.
   for (DataArray& a : file.point_data) {

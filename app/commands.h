@@ -14,8 +14,8 @@ namespace ballmap::app {
 inline constexpr int kExitOk = 0, kExitInternal = 1, kExitBadInput = 2;
 
 // Reads a mesh in any supported format, runs check_mesh() on it and carries its
-// point data through the repairs; prints the reader's notes and the check's warnings
-// to stderr. Throws InputError on bad input.
+// point data through the repairs; once the mesh is accepted, prints the reader's notes
+// and the check's warnings to stderr. Throws InputError on bad input.
 MeshFile load_checked_mesh(const std::string& path, const SurfaceMeshingOptions& surface);
 
 int run_check(const std::string& in, const SurfaceMeshingOptions& surface);

@@ -304,7 +304,9 @@ CheckResult check_mesh(TetMesh& mesh, const std::string& file, const CheckOption
   check_boundary_components(F, mesh.num_vertices(), name, file);
   const int chi_boundary = static_cast<int>(bv.size()) - boundary_edges + static_cast<int>(F.rows());
   if (chi_boundary != 2)
-    throw InputError(file, "the boundary surface has Euler characteristic " + std::to_string(chi_boundary) +
+    throw InputError(file, "the boundary surface (" + std::to_string(bv.size()) + " vertices, " +
+                               std::to_string(boundary_edges) + " edges, " + std::to_string(F.rows()) +
+                               " triangles) has Euler characteristic " + std::to_string(chi_boundary) +
                                " (genus " + std::to_string((2 - chi_boundary) / 2) +
                                "), not 2: the solid is not a topological ball");
   const long chi_solid = static_cast<long>(mesh.num_vertices()) - static_cast<long>(unique_edges(mesh.T).size()) +

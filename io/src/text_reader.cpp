@@ -27,6 +27,11 @@ std::string printable(std::string_view tok) {
   if (tok.size() > 40) s += "...";
   return s;
 }
+
+// from_chars does not take the explicit '+' sign that printf("%+e") and Fortran writers emit.
+std::string_view without_plus(std::string_view tok) {
+  return tok.size() > 1 && tok[0] == '+' && tok[1] != '-' ? tok.substr(1) : tok;
+}
 }  // namespace
 
 TextReader::TextReader(const std::string& path) : path_(path), data_(slurp(path)) {}
@@ -64,12 +69,13 @@ std::string_view TextReader::token(const char* what) {
 
 double TextReader::real(const char* what) {
   std::string_view tok = token(what);
+  const std::string_view digits = without_plus(tok);
   double v = 0;
-  auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+  auto [p, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
   if (ec == std::errc::result_out_of_range) {
     // from_chars rejects denormals and overflow; strtod gives the IEEE value (0 or inf).
     v = std::strtod(std::string(tok).c_str(), nullptr);
-  } else if (ec != std::errc() || p != tok.data() + tok.size()) {
+  } else if (ec != std::errc() || p != digits.data() + digits.size()) {
     // Accept the spellings other writers use for non-finite values so the check can name them.
     std::string low;
     for (char c : tok) low += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -83,9 +89,10 @@ double TextReader::real(const char* what) {
 
 int64_t TextReader::integer(const char* what) {
   std::string_view tok = token(what);
+  const std::string_view digits = without_plus(tok);
   int64_t v = 0;
-  auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-  if (ec != std::errc() || p != tok.data() + tok.size())
+  auto [p, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (ec != std::errc() || p != digits.data() + digits.size())
     fail(std::string("expected ") + what + " (an integer), found '" + printable(tok) + "'");
   return v;
 }

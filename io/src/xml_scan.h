@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A minimal XML scanner for VTK XML files: elements, attributes and character data, with
+// line numbers; skips declarations and comments, and sets raw <AppendedData> bytes aside.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace ballmap::detail {
+
+struct XmlElement {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> attributes;  // entities decoded
+  std::string_view text;  // the first non-blank run of character data directly inside
+  int line = 0;           // line of the start tag
+  std::vector<XmlElement> children;
+
+  const std::string* attribute(std::string_view key) const;  // nullptr when absent
+  const XmlElement* child(std::string_view child_name) const;  // the first one, or nullptr
+};
+
+struct XmlDocument {
+  XmlElement root;
+  bool has_appended = false;
+  std::string appended_encoding;  // the AppendedData "encoding" attribute ("raw", "base64")
+  std::string_view appended;      // the bytes after AppendedData's '_' marker up to its end tag
+};
+
+// Parses a whole VTK XML file. contents must outlive the document (text and appended view
+// into it). Throws InputError(path, "line N: ...") on malformed XML or truncation.
+XmlDocument parse_vtk_xml(const std::string& path, std::string_view contents);
+
+}  // namespace ballmap::detail

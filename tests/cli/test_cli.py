@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The ballmap command line as a user meets it: exit codes (0 ok, 2 bad input, 1 internal),
+# one-line messages on stderr naming the file, data on stdout, no partial output files.
+# Usage: test_cli.py BALLMAP_EXE WORKDIR [SHARED_DATA_DIR]
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+exe, work = sys.argv[1], sys.argv[2]
+shared = sys.argv[3] if len(sys.argv) > 3 else None
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+failures = []
+checks = 0
+
+
+def run(*args):
+    p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=300)
+    return p.returncode, p.stdout, p.stderr
+
+
+def expect(cond, what):
+    global checks
+    checks += 1
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def kuhn_cube_mesh(path, n=2):
+    """An n^3 grid of unit cubes, 6 positively oriented tets each, as Medit ASCII."""
+    idx = lambda i, j, k: (k * (n + 1) + j) * (n + 1) + i
+    pts = [(i, j, k) for k in range(n + 1) for j in range(n + 1) for i in range(n + 1)]
+    tets = []
+    for k in range(n):
+        for j in range(n):
+            for i in range(n):
+                for p in [(0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)]:
+                    c = [i, j, k]
+                    t = [idx(*c)]
+                    for s in p:
+                        c[s] += 1
+                        t.append(idx(*c))
+                    a, b, cc, d = (pts[v] for v in t)
+                    u = [b[q] - a[q] for q in range(3)]
+                    v = [cc[q] - a[q] for q in range(3)]
+                    w = [d[q] - a[q] for q in range(3)]
+                    det = (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+                           + u[2] * (v[0] * w[1] - v[1] * w[0]))
+                    if det < 0:
+                        t[1], t[2] = t[2], t[1]
+                    tets.append(t)
+    with open(path, "w") as f:
+        f.write("MeshVersionFormatted 2\nDimension 3\nVertices\n%d\n" % len(pts))
+        for p in pts:
+            f.write("%d %d %d 0\n" % p)
+        f.write("Tetrahedra\n%d\n" % len(tets))
+        for t in tets:
+            f.write("%d %d %d %d 0\n" % tuple(v + 1 for v in t))
+        f.write("End\n")
+    return len(pts), len(tets)
+
+
+good = os.path.join(work, "cube.mesh")
+nv, nt = kuhn_cube_mesh(good)
+
+code, out, err = run("--version")
+expect(code == 0 and out.startswith("ballmap "), "--version prints 'ballmap X' and exits 0")
+code, out, err = run("--help")
+expect(code == 0 and "check" in out and "convert" in out, "--help lists the subcommands")
+for sub in ["check", "info", "convert", "make-example"]:
+    code, out, err = run(sub, "--help")
+    expect(code == 0 and "Usage" in out, sub + " --help works")
+code, out, err = run()
+expect(code == 2, "no subcommand is a usage error (exit 2)")
+code, out, err = run("frobnicate")
+expect(code == 2, "an unknown subcommand exits 2")
+
+code, out, err = run("check", good)
+expect(code == 0 and "vertices" in out and str(nt) in out, "check on a valid mesh prints the summary, exit 0")
+code, out, err = run("info", "--json", good)
+info = json.loads(out) if code == 0 else {}
+expect(info.get("vertices") == nv and info.get("tets") == nt and abs(info.get("volume", 0) - 8) < 1e-12,
+       "info --json gives the counts and the volume on stdout")
+expect(info.get("boundary_triangles") == 48 and info.get("boundary_vertices") == 26, "info --json boundary counts")
+
+missing = os.path.join(work, "does-not-exist.mesh")
+code, out, err = run("check", missing)
+expect(code == 2 and missing in err and len(err.strip().splitlines()) == 1 and out == "",
+       "a missing file: one line on stderr naming it, exit 2")
+unknown = os.path.join(work, "x.abc")
+open(unknown, "w").write("hello\n")
+code, out, err = run("check", unknown)
+expect(code == 2 and "unknown mesh format" in err, "an unknown extension is named")
+
+# Bad output: unknown writer format, unwritable folder; neither leaves a file behind.
+bad_out = os.path.join(work, "out.xyz")
+code, out, err = run("convert", good, bad_out)
+expect(code == 2 and not os.path.exists(bad_out) and "cannot write format" in err, "convert to .xyz exits 2")
+nodir = os.path.join(work, "no", "such", "dir", "out.vtu")
+code, out, err = run("convert", good, nodir)
+expect(code != 0 and not os.path.exists(os.path.dirname(nodir)), "convert into a missing folder fails cleanly")
+leftovers = [f for f in os.listdir(work) if ".tmp-" in f]
+expect(not leftovers, "no temporary files are left behind: %s" % leftovers)
+
+# A broken mesh: the output file must not appear.
+broken = os.path.join(work, "broken.mesh")
+with open(good) as f:
+    text = f.read()
+open(broken, "w").write(text.replace("Tetrahedra\n%d\n" % nt, "Tetrahedra\n%d\n" % (nt + 5)))
+target = os.path.join(work, "broken.vtu")
+code, out, err = run("convert", broken, target)
+expect(code == 2 and not os.path.exists(target), "convert of a truncated mesh exits 2 and writes nothing")
+
+for ext in ["vtu", "msh", "mesh"]:
+    dst = os.path.join(work, "cube-out." + ext)
+    code, out, err = run("convert", good, dst)
+    expect(code == 0 and os.path.exists(dst), "convert to ." + ext)
+    code, out, err = run("info", "--json", dst)
+    back = json.loads(out) if code == 0 else {}
+    expect(back.get("vertices") == nv and back.get("tets") == nt, "." + ext + " reads back with the same counts")
+
+code, out, err = run("make-example", "no-such-shape", "-o", os.path.join(work, "x.mesh"))
+expect(code == 2 and "ball" in err and not os.path.exists(os.path.join(work, "x.mesh")),
+       "an unknown example name lists the valid ones, exit 2")
+code, out, err = run("make-example", "ball", "-o", os.path.join(work, "ball.mesh"), "--size", "-1")
+expect(code == 2, "a negative --size is rejected")
+
+if shared and os.path.isdir(os.path.join(shared, "bad")):
+    for name in sorted(os.listdir(os.path.join(shared, "bad"))):
+        if name == "FAULTS.txt":
+            continue
+        path = os.path.join(shared, "bad", name)
+        code, out, err = run("check", path)
+        lines = err.strip().splitlines()
+        expect(code == 2 and len(lines) == 1 and path in lines[0] and out == "",
+               "bad/%s: exit 2 with one line naming the file (got %d: %s)" % (name, code, err.strip()[:200]))
+else:
+    print("skipping the ../shared/data/bad checks: ../shared/data not found")
+
+print("%d passed, %d failed" % (checks - len(failures), len(failures)))
+sys.exit(1 if failures else 0)
