@@ -18,7 +18,7 @@ struct ImplicitShape {
 };
 
 struct ImplicitMeshingOptions {
-  double size = 0.1;            // target edge length (Mesh_3 facet and cell size), model units
+  double size = 0.1;            // target mean edge length, model units (sets Mesh_3's facet and cell size)
   double facet_distance = 0;    // surface approximation bound; 0: size / 10
   double facet_angle = 25;      // degrees, Mesh_3 facet angle bound
   double radius_edge_ratio = 3; // Mesh_3 cell shape bound

@@ -1,0 +1,44 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# tests/: GoogleTest unit and pipeline tests, and third-party reader cross-checks, run by ctest.
+include(GoogleTest)
+
+# Real models live beside the clone in ../shared/data; tests that need them skip when absent.
+get_filename_component(BALLMAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+# ballmap_test(NAME SOURCES...): a GoogleTest program linked with every library.
+# ballmap_core_test(NAME SOURCES...): one that needs core/ only.
+function(ballmap_gtest name libs)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ${libs} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE BALLMAP_SHARED_DATA="${BALLMAP_SHARED_DATA}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+function(ballmap_test name)
+  ballmap_gtest(${name} "ballmap_core;ballmap_io;ballmap_examples" ${ARGN})
+endfunction()
+function(ballmap_core_test name)
+  ballmap_gtest(${name} ballmap_core ${ARGN})
+endfunction()
+
+ballmap_core_test(test_geometry test_geometry.cpp)
+ballmap_core_test(test_boundary test_boundary.cpp)
+ballmap_core_test(test_check test_check.cpp)
+ballmap_test(test_shared_data test_shared_data.cpp)
+ballmap_test(test_meshing test_meshing.cpp)
+ballmap_test(test_io_medit_gmsh_tetgen test_io_medit_gmsh_tetgen.cpp)
+
+# VTK legacy and XML formats; zlib builds compressed .vtu test files.
+ballmap_test(test_io_vtk test_io_vtk.cpp)
+target_link_libraries(test_io_vtk PRIVATE ZLIB::ZLIB)
+# Debian's interpreter, which has python3-meshio (a python3 earlier on PATH, e.g. pyenv's, may not).
+find_program(BALLMAP_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME crosscheck_vtk
+         COMMAND ${BALLMAP_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/thirdparty/crosscheck_vtk.py
+                 $<TARGET_FILE:ballmap> ${CMAKE_CURRENT_BINARY_DIR}/crosscheck_vtk)
+add_test(NAME crosscheck_medit_gmsh
+         COMMAND ${BALLMAP_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/thirdparty/crosscheck_medit_gmsh.py
+                 $<TARGET_FILE:ballmap> ${CMAKE_CURRENT_BINARY_DIR}/crosscheck_medit_gmsh)
+
+# The command line as a user meets it (exit codes, messages, no partial output).
+add_test(NAME cli COMMAND ${BALLMAP_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py $<TARGET_FILE:ballmap>
+         ${CMAKE_CURRENT_BINARY_DIR}/cli ${BALLMAP_SHARED_DATA})
