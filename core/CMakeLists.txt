@@ -8,6 +8,7 @@ add_library(ballmap_core STATIC
   src/topology.cpp
   src/check.cpp
   src/summary.cpp
+  src/distortion.cpp
 )
 target_include_directories(ballmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ballmap_core PUBLIC Eigen3::Eigen OpenMeshCore PRIVATE CGAL::CGAL)

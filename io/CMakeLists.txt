@@ -4,6 +4,9 @@ add_library(ballmap_io STATIC
   src/mesh_io.cpp
   src/text_reader.cpp
   src/atomic_write.cpp
+  # pictures and animations
+  src/svg_histogram.cpp
+  src/morph.cpp
   # Medit, Gmsh, TetGen
   src/medit.cpp
   src/gmsh.cpp

@@ -430,20 +430,6 @@ std::string zlib_base64(std::string_view bytes) {
   return base64_encode(header) + base64_encode(blocks);
 }
 
-std::string xml_escaped(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 void write_array(std::ostream& out, const char* type, const std::string& name, Eigen::Index components,
                  const std::string& bytes) {
   out << "        <DataArray type=\"" << type << "\" Name=\"" << xml_escaped(name)

@@ -247,4 +247,18 @@ XmlDocument parse_vtk_xml(const std::string& path, std::string_view contents) {
   return XmlScanner(path, contents).parse();
 }
 
+std::string xml_escaped(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
 }  // namespace ballmap::detail

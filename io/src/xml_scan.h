@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// A minimal XML scanner for VTK XML files: elements, attributes and character data, with
-// line numbers; skips declarations and comments, and sets raw <AppendedData> bytes aside.
+// A minimal XML scanner for VTK XML files (elements, attributes, character data, line numbers,
+// raw <AppendedData> set aside), and the escaping that the XML and SVG writers share.
 #pragma once
 
 #include <string>
@@ -31,5 +31,8 @@ struct XmlDocument {
 // Parses a whole VTK XML file. contents must outlive the document (text and appended view
 // into it). Throws InputError(path, "line N: ...") on malformed XML or truncation.
 XmlDocument parse_vtk_xml(const std::string& path, std::string_view contents);
+
+// s with & < > " replaced by their entities, for attribute values and text.
+std::string xml_escaped(const std::string& s);
 
 }  // namespace ballmap::detail

@@ -12,7 +12,13 @@
 namespace ballmap {
 
 using RowMatrixX3i = Eigen::Matrix<int, Eigen::Dynamic, 3>;
-using SurfaceMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+// OpenMesh's default points are single precision; the sphere map needs the mesh's doubles.
+struct SurfaceTraits : public OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+};
+using SurfaceMesh = OpenMesh::TriMesh_ArrayKernelT<SurfaceTraits>;
 
 // Face k of a positively oriented tet is opposite its vertex k; listed in this order
 // its normal points out of the tet.
