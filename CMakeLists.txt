@@ -24,13 +24,23 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(GTest REQUIRED)
+# CHOLMOD (SuiteSparse) for the sparse Cholesky solves of the Laplace and Newton systems;
+# Debian 12's libsuitesparse-dev ships no CMake package, so find it by hand.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+add_library(CHOLMOD INTERFACE IMPORTED)
+target_include_directories(CHOLMOD INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(CHOLMOD INTERFACE ${CHOLMOD_LIBRARY})
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(param)
+add_subdirectory(flipfix)
 add_subdirectory(examples)
 add_subdirectory(app)
+add_subdirectory(bench)
 
 # Our own switch: a dependency's package config sets BUILD_TESTING OFF in the cache.
 option(BALLMAP_TESTS "Build the tests" ON)

@@ -1,0 +1,400 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ballmap/param/omt.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <utility>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCore>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "ballmap/param/ball_cell.h"
+#include "power_diagram.h"
+
+namespace ballmap {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using SparseMatrix = Eigen::SparseMatrix<double>;
+
+constexpr double kBallVolume = 4 * std::numbers::pi / 3;
+
+// The smallest damped Newton step tried; below it the residual is at the rounding level of the
+// cell volumes and the iteration stops.
+constexpr double kMinStep = 0x1p-20;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The paper's cell W_u = {x : <x, p_u> + h_u >= <x, p_v> + h_v for all v} (eqs. 14-16) is the power
+// cell of the weighted point (p_u, w_u), w_u = |p_u|² + 2 h_u, since the power distance is
+// |x - p_u|² - w_u = |x|² - 2 (<x, p_u> + h_u), and |x|² is the same for every site.
+VectorXd power_weights(const RowMatrixX3d& P, const VectorXd& h) { return P.rowwise().squaredNorm() + 2 * h; }
+
+// Heights of the Voronoi diagram of the points t p_u: t <x, p_u> - t² |p_u|²/2 orders the sites as
+// <x, p_u> - t |p_u|²/2 does (t > 0), so h_u = -t |p_u|²/2; t = 1 is Alg. 3's start.
+VectorXd voronoi_heights(const RowMatrixX3d& P, double t) { return -t / 2 * P.rowwise().squaredNorm(); }
+
+// The heights moved by a constant to sum zero (the cells do not change).
+VectorXd centred(VectorXd h) {
+  h.array() -= h.mean();
+  return h;
+}
+
+void check_points(const RowMatrixX3d& P, const char* who) {
+  if (P.rows() == 0) throw std::invalid_argument(std::string(who) + ": no points");
+  for (int u = 0; u < P.rows(); ++u)
+    if (!P.row(u).allFinite())
+      throw std::invalid_argument(std::string(who) + ": point " + std::to_string(u) + " is not finite");
+  std::vector<int> order(P.rows());
+  std::iota(order.begin(), order.end(), 0);
+  auto less = [&](int a, int b) {
+    return std::tuple(P(a, 0), P(a, 1), P(a, 2)) < std::tuple(P(b, 0), P(b, 1), P(b, 2));
+  };
+  std::sort(order.begin(), order.end(), less);
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const int a = std::min(order[k - 1], order[k]), b = std::max(order[k - 1], order[k]);
+    if (P.row(a) == P.row(b))
+      throw std::invalid_argument(std::string(who) + ": points " + std::to_string(a) + " and " + std::to_string(b) +
+                                  " coincide");
+  }
+}
+
+void check_vector(const VectorXd& x, Eigen::Index n, const char* who, const char* what) {
+  if (x.size() != n)
+    throw std::invalid_argument(std::string(who) + ": " + what + " has " + std::to_string(x.size()) +
+                                " entries for " + std::to_string(n) + " points");
+  for (int u = 0; u < x.size(); ++u)
+    if (!std::isfinite(x[u]))
+      throw std::invalid_argument(std::string(who) + ": " + what + " " + std::to_string(u) + " is not finite");
+}
+
+void check_masses(const VectorXd& A, Eigen::Index n) {
+  check_vector(A, n, "semi_discrete_omt", "mass");
+  for (int u = 0; u < A.size(); ++u)
+    if (!(A[u] > 0))
+      throw std::invalid_argument("semi_discrete_omt: mass " + std::to_string(u) + " is not positive (" +
+                                  std::to_string(A[u]) + ")");
+}
+
+// Runs f in an arena of `threads` threads (0: TBB's default arena).
+template <class F>
+auto in_arena(int threads, F&& f) {
+  if (threads <= 0) return f();
+  tbb::task_arena arena(threads);
+  return arena.execute(std::forward<F>(f));
+}
+
+// The power diagram of one height vector, cut by the ball.
+struct Diagram {
+  VectorXd heights;
+  std::vector<BallCell> cells;  // W_u(h) ∩ D³, one slot per site
+  VectorXd volumes;             // w_u(h), eq. 17
+  int empty = 0;
+};
+
+// What the evaluations share: the latest regular triangulation (the next one starts from it).
+struct Work {
+  detail::PowerDiagram power;
+  int evaluations = 0, reused_triangulations = 0;
+  double triangulation_seconds = 0, cells_seconds = 0, solve_seconds = 0;
+};
+
+// Site u's cell as the intersection of the half-spaces of its neighbours v:
+// <x, p_u> + h_u >= <x, p_v> + h_v  <=>  <x, p_v - p_u> <= h_u - h_v. Hidden sites never get here.
+void cell_halfspaces(const RowMatrixX3d& P, const VectorXd& h, const detail::PowerAdjacency& adjacency, int u,
+                     std::vector<HalfSpace>& halfspaces) {
+  halfspaces.clear();
+  for (int k = adjacency.offset[u]; k < adjacency.offset[u + 1]; ++k) {
+    const int v = adjacency.neighbours[k];
+    halfspaces.push_back({(P.row(v) - P.row(u)).transpose(), h[u] - h[v], v});
+  }
+}
+
+void make_empty(BallCell& cell) {
+  cell.volume = 0;
+  cell.centroid.setZero();
+  cell.sphere_area = 0;
+  cell.sphere_moment.setZero();
+  cell.facets.clear();
+}
+
+// The diagram of heights h into d. Returns false as soon as some cell's volume is below `floor`
+// (for a trial step: ε₀, which rejects it), leaving the remaining cells uncomputed; with floor > 0
+// a hidden point (an empty cell) rejects the step before any cell is computed. Every cell is
+// computed into its own slot, so the result does not depend on the threads (nor does the verdict:
+// whichever cell is found first, some cell is below the floor).
+bool evaluate(const RowMatrixX3d& P, const VectorXd& h, double floor, Diagram& d, Work& work) {
+  ++work.evaluations;
+  const Clock::time_point start = Clock::now();
+  d.heights = h;
+  work.power.compute(P, power_weights(P, h));
+  work.reused_triangulations += work.power.reused();
+  const detail::PowerAdjacency& adjacency = work.power.adjacency();
+  const Clock::time_point triangulated = Clock::now();
+  work.triangulation_seconds += std::chrono::duration<double>(triangulated - start).count();
+  if (floor > 0 && adjacency.hidden_count > 0) return false;
+
+  const int n = static_cast<int>(P.rows());
+  d.cells.resize(n);
+  tbb::enumerable_thread_specific<std::vector<HalfSpace>> scratch;
+  std::atomic<bool> below_floor = false;
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 32), [&](const tbb::blocked_range<int>& range) {
+    std::vector<HalfSpace>& halfspaces = scratch.local();
+    for (int u = range.begin(); u != range.end() && !below_floor.load(std::memory_order_relaxed); ++u) {
+      if (adjacency.hidden[u]) {
+        make_empty(d.cells[u]);
+        continue;
+      }
+      cell_halfspaces(P, h, adjacency, u, halfspaces);
+      ball_cell(halfspaces, d.cells[u]);
+      if (floor > 0 && d.cells[u].volume < floor) below_floor = true;
+    }
+  });
+  work.cells_seconds += seconds_since(triangulated);
+  if (below_floor) return false;
+  d.volumes.resize(n);
+  d.empty = 0;
+  for (int u = 0; u < n; ++u) {
+    d.volumes[u] = d.cells[u].volume;
+    d.empty += d.volumes[u] <= 0;
+  }
+  return true;
+}
+
+// The gradient w - A of eq. 26: its Euclidean norm (what the damping watches) and the relative
+// errors |w_u - A_u| / A_u (what the stopping test watches). Sequential sums: deterministic.
+struct Residual {
+  double norm = 0, max_rel = 0, rms_rel = 0;
+};
+
+Residual residual(const VectorXd& w, const VectorXd& A) {
+  Residual r;
+  double rel2 = 0;
+  for (int u = 0; u < w.size(); ++u) {
+    const double e = w[u] - A[u], rel = std::abs(e) / A[u];
+    r.norm += e * e;
+    rel2 += rel * rel;
+    r.max_rel = std::max(r.max_rel, rel);
+  }
+  r.norm = std::sqrt(r.norm);
+  r.rms_rel = std::sqrt(rel2 / static_cast<double>(w.size()));
+  return r;
+}
+
+// The Hessian of eq. 27, lower triangle: -k_uv off the diagonal, Σ_v k_uv on it, with
+// k_uv = area(W_u ∩ W_v ∩ D³) / |p_u - p_v|. Each facet is seen from both of its cells; taking the
+// mean of the two areas keeps the matrix symmetric and its rows summing to zero also where the two
+// computations differ by rounding. The triplets are summed in a fixed order.
+SparseMatrix hessian(const RowMatrixX3d& P, const std::vector<BallCell>& cells) {
+  const int n = static_cast<int>(P.rows());
+  std::vector<Eigen::Triplet<double>> entries;
+  std::size_t facets = 0;
+  for (const BallCell& cell : cells) facets += cell.facets.size();
+  entries.reserve(facets + n);
+  VectorXd diagonal = VectorXd::Zero(n);
+  for (int u = 0; u < n; ++u)
+    for (const BallCellFacet& f : cells[u].facets) {
+      const int v = f.id;
+      const double k = f.area / (P.row(u) - P.row(v)).norm() / 2;
+      entries.emplace_back(std::max(u, v), std::min(u, v), -k);
+      diagonal[u] += k;
+      diagonal[v] += k;
+    }
+  for (int u = 0; u < n; ++u) entries.emplace_back(u, u, diagonal[u]);
+  SparseMatrix H(n, n);
+  H.setFromTriplets(entries.begin(), entries.end());
+  return H;
+}
+
+// The first vertex of every connected piece of the graph of H's off-diagonal entries (one piece
+// when every cell is non-empty, as the cells then tile the connected ball).
+std::vector<int> piece_roots(const SparseMatrix& lower) {
+  const int n = static_cast<int>(lower.rows());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int u) {
+    while (parent[u] != u) u = parent[u] = parent[parent[u]];
+    return u;
+  };
+  for (int j = 0; j < n; ++j)
+    for (SparseMatrix::InnerIterator it(lower, j); it; ++it)
+      if (it.row() != j && it.value() != 0) {
+        const int a = find(static_cast<int>(it.row())), b = find(j);
+        parent[std::max(a, b)] = std::min(a, b);
+      }
+  std::vector<int> roots;
+  for (int u = 0; u < n; ++u)
+    if (find(u) == u) roots.push_back(u);
+  return roots;
+}
+
+// Fixes the gauge. Adding a constant to all heights changes no cell, and H is a graph Laplacian,
+// singular with the constants (on each connected piece) as its kernel. Adding the rank-one term
+// H_rr e_r e_rᵀ at one vertex r of every piece (1 where H_rr = 0: an isolated empty cell) makes it
+// positive definite without touching its sparsity; as the gradient sums to zero over a piece of
+// non-empty cells (they tile the ball), this is the same as solving with δh_r = 0 there.
+void fix_gauge(SparseMatrix& lower) {
+  for (int r : piece_roots(lower)) {
+    double& d = lower.coeffRef(r, r);
+    d = d > 0 ? 2 * d : 1;
+  }
+}
+
+// The Newton direction δh with H δh = w - A (Alg. 3), by conjugate gradients preconditioned with an
+// incomplete Cholesky factorization: for these 3-D graph Laplacians it is several times faster than
+// a complete sparse Cholesky factorization (CHOLMOD: ~4.5M nonzeros in L and 0.6 s for 20k sites,
+// against ~0.1 s here). The sites' own order (a mesh's, with its locality) beats AMD here.
+// The solve is inexact, to the relative residual η = min(10⁻⁴, 10⁻² max_rel_error): η proportional
+// to the residual keeps Newton's convergence quadratic (Dembo–Eisenstat–Steihaug 1982).
+VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorXd& A, double max_rel_error,
+                          Work& work) {
+  const Clock::time_point start = Clock::now();
+  SparseMatrix H = hessian(P, d.cells);
+  fix_gauge(H);
+  Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower,
+                           Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>>>
+      cg;
+  cg.setTolerance(std::min(1e-4, 1e-2 * max_rel_error));
+  cg.compute(H);
+  if (cg.info() != Eigen::Success)
+    throw std::runtime_error("semi_discrete_omt: the incomplete Cholesky factorization of the Hessian (eq. 27) failed");
+  VectorXd delta = cg.solve(VectorXd(d.volumes - A));
+  work.solve_seconds += seconds_since(start);
+  return delta;
+}
+
+// The start h⁰ (see semi_discrete_omt): the given heights or Alg. 3's, and if a cell of those is
+// empty, the Voronoi diagram of the points pulled into the ball.
+void start(const RowMatrixX3d& P, const OmtOptions& options, Diagram& d, Work& work) {
+  evaluate(P, centred(options.initial_heights.size() ? options.initial_heights : voronoi_heights(P, 1)), 0, d, work);
+  if (d.empty == 0) return;
+  const double t = 1 / std::max(1.0, P.rowwise().norm().maxCoeff());
+  evaluate(P, centred(voronoi_heights(P, t)), 0, d, work);
+  if (d.empty > 0)
+    throw std::invalid_argument("semi_discrete_omt: " + std::to_string(d.empty) +
+                                " Voronoi cells have no volume (points closer than rounding)");
+}
+
+void copy_cells(const Diagram& d, VectorXd& volumes, RowMatrixX3d& centroids, RowMatrixX3d& sphere_centroids,
+                VectorXd& sphere_areas) {
+  const int n = static_cast<int>(d.cells.size());
+  volumes = d.volumes;
+  centroids.resize(n, 3);
+  sphere_centroids.setZero(n, 3);
+  sphere_areas.resize(n);
+  for (int u = 0; u < n; ++u) {
+    const BallCell& c = d.cells[u];
+    centroids.row(u) = c.centroid.transpose();
+    sphere_areas[u] = c.sphere_area;
+    if (c.sphere_area > 0) sphere_centroids.row(u) = c.sphere_moment.normalized().transpose();
+  }
+}
+
+OmtIteration record(int iteration, double step, const Diagram& d, const Residual& r, Clock::time_point start) {
+  OmtIteration it;
+  it.iteration = iteration;
+  it.max_rel_error = r.max_rel;
+  it.rms_rel_error = r.rms_rel;
+  it.step = step;
+  it.empty_cells = d.empty;
+  for (int u = 0; u < d.volumes.size(); ++u) it.total_volume += d.volumes[u];
+  it.seconds = seconds_since(start);
+  return it;
+}
+
+// The trial iterate h - step·δh (centred), into `trial`: accepted if every mass stays >= ε₀ and the
+// residual norm drops to (1 - step/2)·‖w - A‖ or below; `rt` is then its residual.
+bool damped_step_accepted(const RowMatrixX3d& P, const VectorXd& A, const Diagram& current, const VectorXd& delta,
+                          double step, double eps0, const Residual& r, Diagram& trial, Residual& rt, Work& work) {
+  if (!evaluate(P, centred(current.heights - step * delta), eps0, trial, work)) return false;
+  rt = residual(trial.volumes, A);
+  return rt.norm <= (1 - step / 2) * r.norm;
+}
+
+OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& options,
+                const std::function<void(const OmtIteration&)>& progress) {
+  const Clock::time_point clock = Clock::now();
+  OmtResult result;
+  Work work;
+  Diagram current, trial;
+  start(P, options, current, work);
+
+  // Kitagawa–Mérigot–Thibert's damped Newton: every accepted iterate keeps all masses >= ε₀ and
+  // shrinks the residual by the factor (1 - step/2) at least, with the largest step 2^-k doing so.
+  const double eps0 = std::min(current.volumes.minCoeff(), A.minCoeff()) / 2;
+  Residual r = residual(current.volumes, A);
+  auto report = [&](double step) {
+    result.history.push_back(record(result.iterations, step, current, r, clock));
+    if (progress) progress(result.history.back());
+  };
+  report(0);
+  while (r.max_rel > options.tolerance && result.iterations < options.max_iterations) {
+    const VectorXd delta = newton_direction(P, current, A, r.max_rel, work);
+    double step = 1;
+    Residual rt;
+    while (step >= kMinStep && !damped_step_accepted(P, A, current, delta, step, eps0, r, trial, rt, work)) step /= 2;
+    if (step < kMinStep) break;
+    std::swap(current, trial);
+    r = rt;
+    ++result.iterations;
+    report(step);
+  }
+
+  result.heights = current.heights;
+  copy_cells(current, result.volumes, result.centroids, result.sphere_centroids, result.sphere_areas);
+  result.converged = r.max_rel <= options.tolerance;
+  result.max_rel_error = r.max_rel;
+  result.rms_rel_error = r.rms_rel;
+  result.empty_cells = current.empty;
+  result.evaluations = work.evaluations;
+  result.reused_triangulations = work.reused_triangulations;
+  result.triangulation_seconds = work.triangulation_seconds;
+  result.cells_seconds = work.cells_seconds;
+  result.solve_seconds = work.solve_seconds;
+  result.seconds = seconds_since(clock);
+  return result;
+}
+
+}  // namespace
+
+OmtResult semi_discrete_omt(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& options,
+                            const std::function<void(const OmtIteration&)>& progress) {
+  check_points(P, "semi_discrete_omt");
+  check_masses(A, P.rows());
+  if (options.initial_heights.size()) check_vector(options.initial_heights, P.rows(), "semi_discrete_omt", "initial height");
+  const VectorXd masses = A * (kBallVolume / A.sum());
+  return in_arena(options.threads, [&] { return solve(P, masses, options, progress); });
+}
+
+BallPowerCells ball_power_cells(const RowMatrixX3d& P, const VectorXd& heights, int threads) {
+  check_points(P, "ball_power_cells");
+  check_vector(heights, P.rows(), "ball_power_cells", "height");
+  return in_arena(threads, [&] {
+    Diagram d;
+    Work work;
+    evaluate(P, heights, 0, d, work);
+    BallPowerCells cells;
+    copy_cells(d, cells.volumes, cells.centroids, cells.sphere_centroids, cells.sphere_areas);
+    cells.empty_cells = d.empty;
+    cells.hidden_points = work.power.adjacency().hidden_count;
+    return cells;
+  });
+}
+
+}  // namespace ballmap

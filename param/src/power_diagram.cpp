@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "power_diagram.h"
+
+#include <algorithm>
+#include <iterator>
+#include <utility>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Regular_triangulation_3.h>
+#include <CGAL/Regular_triangulation_cell_base_3.h>
+#include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+namespace ballmap::detail {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+// Vertices carry their site index; cells drop the hidden points (we find them as the sites that
+// are no vertex, which is all we need of them).
+using VertexBase =
+    CGAL::Triangulation_vertex_base_with_info_3<int, Kernel, CGAL::Regular_triangulation_vertex_base_3<Kernel>>;
+using CellBase =
+    CGAL::Regular_triangulation_cell_base_3<Kernel, CGAL::Triangulation_cell_base_3<Kernel>, CGAL::Discard_hidden_points>;
+using Tds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase>;
+using RegularTriangulation = CGAL::Regular_triangulation_3<Kernel, Tds>;
+using WeightedPoint = Kernel::Weighted_point_3;
+
+RegularTriangulation regular_triangulation(const RowMatrixX3d& P, const Eigen::VectorXd& weights) {
+  std::vector<std::pair<WeightedPoint, int>> sites;
+  sites.reserve(P.rows());
+  for (int u = 0; u < P.rows(); ++u)
+    sites.emplace_back(WeightedPoint(Kernel::Point_3(P(u, 0), P(u, 1), P(u, 2)), weights[u]), u);
+  return RegularTriangulation(sites.begin(), sites.end());
+}
+
+// Gives the vertices their new weights and tells whether the triangulation is still regular: in
+// dimension 3 with no hidden point, every interior facet strictly locally regular (the vertex
+// opposite a cell across it outside the cell's power sphere), tested once per facet.
+bool reweight_if_still_regular(RegularTriangulation& rt, const Eigen::VectorXd& weights) {
+  if (rt.dimension() < 3 || rt.number_of_vertices() != static_cast<std::size_t>(weights.size())) return false;
+  for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
+    v->set_point(WeightedPoint(v->point().point(), weights[v->info()]));
+  for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c)
+    for (int i = 0; i < 4; ++i) {
+      const RegularTriangulation::Cell_handle n = c->neighbor(i);
+      if (rt.is_infinite(n) || &*n < &*c) continue;
+      if (rt.side_of_power_sphere(c, n->vertex(n->index(c))->point()) != CGAL::ON_UNBOUNDED_SIDE) return false;
+    }
+  return true;
+}
+
+void read_adjacency(const RegularTriangulation& rt, int n, PowerAdjacency& adjacency) {
+  std::vector<RegularTriangulation::Vertex_handle> vertex(n), star;
+  adjacency.hidden.assign(n, 1);
+  for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v) {
+    vertex[v->info()] = v;
+    adjacency.hidden[v->info()] = 0;
+  }
+  adjacency.hidden_count = n - static_cast<int>(rt.number_of_vertices());
+  adjacency.offset.assign(n + 1, 0);
+  adjacency.neighbours.clear();
+  for (int u = 0; u < n; ++u) {
+    if (!adjacency.hidden[u]) {
+      star.clear();
+      rt.finite_adjacent_vertices(vertex[u], std::back_inserter(star));
+      const std::size_t first = adjacency.neighbours.size();
+      for (const auto& v : star) adjacency.neighbours.push_back(v->info());
+      std::sort(adjacency.neighbours.begin() + first, adjacency.neighbours.end());
+    }
+    adjacency.offset[u + 1] = static_cast<int>(adjacency.neighbours.size());
+  }
+}
+
+}  // namespace
+
+struct PowerDiagram::Triangulation {
+  RegularTriangulation rt;
+};
+
+PowerDiagram::PowerDiagram() = default;
+PowerDiagram::PowerDiagram(PowerDiagram&&) noexcept = default;
+PowerDiagram& PowerDiagram::operator=(PowerDiagram&&) noexcept = default;
+PowerDiagram::~PowerDiagram() = default;
+
+void PowerDiagram::compute(const RowMatrixX3d& P, const Eigen::VectorXd& weights) {
+  reused_ = triangulation_ && reweight_if_still_regular(triangulation_->rt, weights);
+  if (reused_) return;
+  triangulation_ = std::make_unique<Triangulation>(Triangulation{regular_triangulation(P, weights)});
+  read_adjacency(triangulation_->rt, static_cast<int>(P.rows()), adjacency_);
+}
+
+}  // namespace ballmap::detail
