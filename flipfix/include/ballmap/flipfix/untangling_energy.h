@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The regularized untangling energy of Garanzha et al., "Foldover-free maps in 50 lines of
+// code" (ACM TOG 2021), over one repair region, with a barrier on the sphere's triangles.
+#pragma once
+
+#include "ballmap/flipfix/region.h"
+
+namespace ballmap {
+
+// χ(D, ε) = (D + sqrt(ε² + D²)) / 2, the regularized determinant of Garanzha et al., evaluated
+// without cancellation for D < 0, and its derivative dχ/dD = (1 + D / sqrt(ε² + D²)) / 2.
+double chi(double D, double eps);
+double chi_derivative(double D, double eps);
+
+// E_ε(x) = Σ_tets v_t [(1-θ) tr(JᵀJ) / χ(det J, ε)^{2/3} + θ (det²J + 1) / χ(det J, ε)]
+//        + Σ_triangles w θ (d² + 1) / χ(d, ε),   d = det(a, b, c) / face_det_scale,
+// (Garanzha et al.'s shape and volume terms in 3D, weighted by the target volumes) where J = X G is the Jacobian
+// of the tet's affine map from its reference (the source tet scaled to its target volume
+// v_t), so det J = image volume / target volume, and d is the triangle's cone volume
+// relative to its target. With ε = 0 this is the unregularized energy: +∞ (or NaN) unless every
+// det is positive. x: 3 num_free free vertex coordinates of region.
+class UntanglingEnergy {
+ public:
+  UntanglingEnergy(const RegionGeometry& region, double theta, double eps)
+      : region_(region), theta_(theta), eps_(eps) {}
+
+  int num_parameters() const { return 3 * region_.num_free; }
+
+  // E_ε(x); with gradient non-null also dE/dx (3 num_free, overwritten).
+  double evaluate(const double* x, double* gradient) const;
+
+  // Smallest det J over the region's tets and smallest d over its triangles (+inf if none).
+  struct MinDet {
+    double tet, face;
+  };
+  MinDet min_det(const double* x) const;
+
+ private:
+  Eigen::Vector3d position(const double* x, int local) const;
+
+  const RegionGeometry& region_;
+  double theta_, eps_;
+};
+
+}  // namespace ballmap

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ballmap/flipfix/detection.h"
+
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "ballmap/core/geometry.h"
+#include "ballmap/core/orientation.h"
+
+namespace ballmap {
+
+namespace {
+
+Eigen::Vector3d corner(const RowMatrixX3d& X, const RowMatrixX4i& T, int t, int i) {
+  return X.row(T(t, i)).transpose();
+}
+
+}  // namespace
+
+Eigen::VectorXd target_volumes(const TetMesh& source) {
+  Eigen::VectorXd volume = tet_volumes(source);
+  for (int t = 0; t < volume.size(); ++t)
+    if (!(volume[t] > 0))
+      throw std::invalid_argument("repair_flips: source tet " + std::to_string(t) +
+                                  " has non-positive volume " + std::to_string(volume[t]));
+  return volume * ((4.0 * std::numbers::pi / 3.0) / volume.sum());
+}
+
+std::vector<int> bad_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball, const Eigen::VectorXd& target,
+                          double delta) {
+  std::vector<int> bad;
+  for (int t = 0; t < T.rows(); ++t)
+    if (signed_volume(corner(ball, T, t, 0), corner(ball, T, t, 1), corner(ball, T, t, 2), corner(ball, T, t, 3)) <=
+        delta * target[t])
+      bad.push_back(t);
+  return bad;
+}
+
+std::vector<int> inverted_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball) {
+  std::vector<int> inverted;
+  for (int t = 0; t < T.rows(); ++t)
+    if (orient3d(corner(ball, T, t, 0), corner(ball, T, t, 1), corner(ball, T, t, 2), corner(ball, T, t, 3)) <= 0)
+      inverted.push_back(t);
+  return inverted;
+}
+
+std::vector<int> folded_faces(const RowMatrixX3i& F, const RowMatrixX3d& ball) {
+  std::vector<int> folded;
+  for (int f = 0; f < F.rows(); ++f)
+    if (orient3d(Eigen::Vector3d::Zero(), ball.row(F(f, 0)).transpose(), ball.row(F(f, 1)).transpose(),
+                 ball.row(F(f, 2)).transpose()) <= 0)
+      folded.push_back(f);
+  return folded;
+}
+
+}  // namespace ballmap
