@@ -1,11 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # ballmap: `make demo` and `make test` install missing Debian packages, configure,
-# build and run.
+# build and run; `make bench` runs the model benchmarks on ../shared/data.
 BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps test-deps configure build demo test clean
+.PHONY: all deps test-deps configure build demo test bench clean
 
 all: build
 
@@ -27,6 +27,10 @@ demo: build
 test: test-deps configure
 	@cmake --build $(BUILD) -j $(JOBS)
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
+
+bench: build
+	@/usr/bin/python3 bench/map_bench.py $(BUILD)/app/ballmap ../shared/data out/bench
+	@$(BUILD)/bench/bench_ball_cell
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log out

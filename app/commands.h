@@ -23,4 +23,22 @@ int run_info(const std::string& in, const SurfaceMeshingOptions& surface, bool j
 int run_convert(const std::string& in, const std::string& out, const SurfaceMeshingOptions& surface);
 int run_make_example(const std::string& name, const std::string& out, double size);
 
+// `ballmap map`: the volume-preserving map of IN onto the unit ball, written as a .vtu
+// (ball points; point data source, harmonic; cell data log_volume_ratio, inverted), with
+// optional JSON report, SVG distortion histograms (harmonic vs OMT) and morphing frames.
+struct MapCommand {
+  std::string in, out, report, svg_dir;
+  int morph_frames = 0;
+  std::string sphere_method = "conformal";
+  double tolerance = 1e-6;
+  int max_iterations = 100;
+  bool repair = true;  // run flipfix/ on the ball map
+  SurfaceMeshingOptions surface;
+};
+int run_map(const MapCommand& cmd);
+
+// `ballmap repair BALL.vtu -o OUT.vtu`: flip repair of a ball mesh written by `map`
+// (its point array "source" gives the reference tets).
+int run_repair(const std::string& in, const std::string& out);
+
 }  // namespace ballmap::app

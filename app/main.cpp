@@ -2,9 +2,11 @@
 // ballmap command line: parses the subcommands with CLI11 and maps failures to the
 // documented exit codes (0 ok, 2 bad input, 1 internal error).
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <oneapi/tbb/global_control.h>
 
 #include "ballmap/core/error.h"
 #include "ballmap/examples/shapes.h"
@@ -64,6 +66,30 @@ int main(int argc, char** argv) {
   make->add_option("-o,--output", out, "output mesh (.mesh .vtu .msh)")->required();
   make->add_option("--size", size, "target edge length (default: the shape's own)")->check(CLI::PositiveNumber);
 
+  MapCommand map_cmd;
+  CLI::App* map = app.add_subcommand("map", "map IN onto the unit ball by the volume-preserving map (Alg. 1-4)");
+  map->add_option("IN", map_cmd.in, "input mesh")->required();
+  map->add_option("-o,--output", map_cmd.out, "the ball mesh (.vtu keeps the data arrays; .mesh, .msh)")->required();
+  map->add_option("--report", map_cmd.report, "write the JSON report here");
+  map->add_option("--svg", map_cmd.svg_dir, "write distortion histograms (harmonic vs OMT) into this folder");
+  map->add_option("--morph", map_cmd.morph_frames, "write N morphing frames (source to ball) as a .pvd collection")
+      ->check(CLI::NonNegativeNumber);
+  map->add_option("--sphere-method", map_cmd.sphere_method, "conformal (default) or diffusion (the paper's Alg. 1)")
+      ->check(CLI::IsMember({"conformal", "diffusion"}));
+  map->add_option("--tolerance", map_cmd.tolerance, "OMT stop: max relative cell mass error (default 1e-6)")
+      ->check(CLI::Range(1e-14, 1.0));
+  map->add_option("--max-iterations", map_cmd.max_iterations, "OMT Newton iteration limit (default 100)")
+      ->check(CLI::PositiveNumber);
+  map->add_flag("!--no-repair", map_cmd.repair, "skip the flip repair (flipfix/) of the ball map");
+  add_surface_options(map, map_cmd.surface);
+
+  CLI::App* repair = app.add_subcommand("repair", "remove the inverted tets of a ball mesh written by `map`");
+  repair->add_option("BALL", in, "ball mesh with the point array 'source' (.vtu)")->required();
+  repair->add_option("-o,--output", out, "repaired ball mesh (.vtu)")->required();
+
+  int threads = 0;
+  app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -71,7 +97,13 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
 
+  std::unique_ptr<tbb::global_control> thread_limit;
+  if (threads > 0)
+    thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+
   try {
+    if (*map) return run_map(map_cmd);
+    if (*repair) return run_repair(in, out);
     if (*check) return run_check(in, surface);
     if (*info) return run_info(in, surface, json);
     if (*convert) return run_convert(in, out, surface);

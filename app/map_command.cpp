@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `ballmap map`: check, map (Alg. 1-4), measure the distortion, then write every output.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "ballmap/core/boundary.h"
+#include "ballmap/core/distortion.h"
+#include "ballmap/core/normalize.h"
+#include "ballmap/core/check.h"
+#include "ballmap/core/error.h"
+#include "ballmap/io/atomic_write.h"
+#include "ballmap/flipfix/flip_repair.h"
+#include "ballmap/io/morph.h"
+#include "ballmap/io/svg_histogram.h"
+#include "ballmap/param/volume_param.h"
+#include "commands.h"
+#include "map_report.h"
+
+namespace ballmap::app {
+
+namespace {
+
+SphereMethod parse_sphere_method(const std::string& name) {
+  if (name == "conformal") return SphereMethod::Conformal;
+  if (name == "diffusion") return SphereMethod::Diffusion;
+  throw InputError("", "--sphere-method must be 'conformal' or 'diffusion', not '" + name + "'");
+}
+
+void print_repair(const FlipRepairReport& f) {
+  std::cerr << "[flipfix     ] inverted tets " << f.inverted_before << " -> " << f.inverted_after
+            << ", folded triangles " << f.folded_before << " -> " << f.folded_after << ", " << f.clusters
+            << " clusters, " << f.vertices_moved << " vertices moved, " << f.seconds << " s\n";
+  if (f.inverted_after > 0 || f.folded_after > 0)
+    std::cerr << "warning: flip repair left " << f.inverted_after << " inverted tets and " << f.folded_after
+              << " folded boundary triangles\n";
+}
+
+void print_progress(const std::string& stage, int iteration, double residual, double seconds) {
+  char line[160];
+  std::snprintf(line, sizeof line, "[%-12s] iteration %3d  residual %.3e  %7.2f s", stage.c_str(), iteration, residual,
+                seconds);
+  std::cerr << line << "\n";
+}
+
+// The ball mesh: ball coordinates as points, the input coordinates (and the harmonic image
+// where known) as point data, per-tet log volume ratio and inversion flag as cell data.
+MeshFile ball_mesh_file(const TetMesh& ball, const RowMatrixX3d& input_coordinates, const RowMatrixX3d* harmonic,
+                        const MapDistortion& d) {
+  MeshFile f;
+  f.mesh = ball;
+  f.point_data.push_back({"source", input_coordinates});
+  if (harmonic) f.point_data.push_back({"harmonic", *harmonic});
+  f.cell_data.push_back({"log_volume_ratio", d.log_volume_ratio});
+  Eigen::VectorXd inverted(d.inverted.size());
+  for (size_t t = 0; t < d.inverted.size(); ++t) inverted[t] = d.inverted[t];
+  f.cell_data.push_back({"inverted", inverted});
+  return f;
+}
+
+std::vector<double> finite_values(const Eigen::VectorXd& v) {
+  std::vector<double> out;
+  for (double x : v)
+    if (std::isfinite(x)) out.push_back(x);
+  return out;
+}
+
+void write_histograms(const std::string& dir, const std::string& model, const MapDistortion& harmonic,
+                      const MapDistortion& omt) {
+  std::filesystem::create_directories(dir);
+  const std::vector<HistogramPanel> panels = {
+      {"(a) volume distortion, harmonic map", "log(vol(image) / vol(source))", finite_values(harmonic.log_volume_ratio), 0},
+      {"(b) volume distortion, OMT map", "log(vol(image) / vol(source))", finite_values(omt.log_volume_ratio), 0},
+      {"(c) angle distortion, harmonic map", "log(angle(image) / angle(source))", harmonic.log_angle_ratio, 1},
+      {"(d) angle distortion, OMT map", "log(angle(image) / angle(source))", omt.log_angle_ratio, 1},
+  };
+  write_distortion_histograms_svg(dir + "/distortion.svg", model + ": volume and angle distortion", panels);
+}
+
+}  // namespace
+
+int run_map(const MapCommand& cmd) {
+  BallMapOptions options;
+  options.sphere.method = parse_sphere_method(cmd.sphere_method);
+  options.omt.tolerance = cmd.tolerance;
+  options.omt.max_iterations = cmd.max_iterations;
+  if (cmd.morph_frames == 1) throw InputError("", "--morph needs at least 2 frames");
+
+  const MeshFile input = load_checked_mesh(cmd.in, cmd.surface);
+  BallMapResult r = volume_preserving_map(input.mesh, options, print_progress);
+  const MapDistortion harmonic = map_distortion(r.source, r.harmonic.X);
+  FlipRepairReport repair;
+  if (cmd.repair) {
+    repair = repair_flips(r.source, r.ball, r.boundary_vertices);
+    print_repair(repair);
+  }
+  const MapDistortion final_map = map_distortion(r.source, r.ball);
+
+  write_mesh(cmd.out, ball_mesh_file(TetMesh{r.ball, r.source.T}, r.normalization.to_input(r.source.V),
+                                     &r.harmonic.X, final_map));
+  std::cerr << "wrote " << cmd.out << "\n";
+  if (!cmd.report.empty()) {
+    nlohmann::json report = map_report(r, harmonic, final_map);
+    report["input"]["file"] = cmd.in;
+    if (cmd.repair) report["map"]["flipfix"] = flipfix_to_json(repair);
+    write_atomically(cmd.report, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    std::cerr << "wrote " << cmd.report << "\n";
+  }
+  if (!cmd.svg_dir.empty()) {
+    write_histograms(cmd.svg_dir, std::filesystem::path(cmd.in).stem().string(), harmonic, final_map);
+    std::cerr << "wrote " << cmd.svg_dir << "/distortion.svg\n";
+  }
+  if (cmd.morph_frames > 0) {
+    const std::filesystem::path out(cmd.out);
+    const std::string dir = (out.parent_path() / (out.stem().string() + "-morph")).string();
+    const MorphSequence m = write_morph_sequence(dir, out.stem().string(), r.source, r.ball, cmd.morph_frames);
+    std::cerr << "wrote " << m.collection << " (" << m.frames.size() << " frames)\n";
+  }
+  if (!r.omt.converged)
+    std::cerr << "warning: OMT stopped after " << r.omt.iterations << " iterations with max relative cell error "
+              << r.omt.max_rel_error << " (tolerance " << cmd.tolerance << ")\n";
+  return kExitOk;
+}
+
+int run_repair(const std::string& in, const std::string& out) {
+  // The ball mesh itself may hold inverted tets (that is what is repaired): the checks apply
+  // to the solid its 'source' array describes.
+  const MeshFile file = read_mesh(in);
+  const auto source_array = std::find_if(file.point_data.begin(), file.point_data.end(),
+                                         [](const DataArray& a) { return a.name == "source"; });
+  if (source_array == file.point_data.end() || source_array->values.cols() != 3)
+    throw InputError(in, "has no 3-component point array 'source' (write the ball mesh with `ballmap map`)");
+  TetMesh solid{source_array->values, file.mesh.T};
+  const CheckResult check = check_mesh(solid, in + " (point array 'source')", CheckOptions{file.index_base});
+  if (check.reoriented || solid.num_vertices() != file.mesh.num_vertices())
+    throw InputError(in, "the 'source' solid needed repairs (reorientation or unused vertices): not a ball mesh "
+                         "written by `ballmap map`");
+  const TetMesh source = normalized(solid);
+  RowMatrixX3d ball = file.mesh.V;
+  const FlipRepairReport f = repair_flips(source, ball, boundary_vertices(boundary_faces(file.mesh.T)));
+  print_repair(f);
+  MeshFile result = ball_mesh_file(TetMesh{ball, file.mesh.T}, source_array->values, nullptr, map_distortion(source, ball));
+  for (const DataArray& a : file.point_data)
+    if (a.name != "source") result.point_data.push_back(a);
+  write_mesh(out, result);
+  std::cerr << "wrote " << out << "\n";
+  return kExitOk;
+}
+
+}  // namespace ballmap::app

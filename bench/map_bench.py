@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+# `make bench`: runs `ballmap map` on every ../shared/data/tets/*_L.mesh and writes one JSON
+# line per model (the report plus wall time and peak memory) and a Markdown table beside
+# the paper's Table 1. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB]
+import argparse
+import glob
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+
+# Su et al. 2016, Table 1: vertices, tets, Newton iterations, total seconds, flipped tets.
+PAPER = {
+    "david_head": (19984, 90576, 24, 17758, 0),
+    "bunny": (22466, 116740, 386, 151084, 13),
+    "duck": (20320, 96873, 63, 31634, 4),
+    "bimba": (21700, 89282, 58, 35304, 9),
+    "lion_vase": (20874, 97132, 50, 33257, 4),  # the paper's Lion-cup
+}
+
+ap = argparse.ArgumentParser()
+ap.add_argument("exe")
+ap.add_argument("data")
+ap.add_argument("out")
+ap.add_argument("--pattern", default="*_L.mesh")
+args = ap.parse_args()
+
+models = sorted(glob.glob(os.path.join(args.data, "tets", args.pattern)))
+if not models:
+    print("no models matching %s in %s/tets: is ../shared/data beside the clone?" % (args.pattern, args.data))
+    sys.exit(1)
+os.makedirs(args.out, exist_ok=True)
+lines_path = os.path.join(args.out, "map.jsonl")
+rows = []
+with open(lines_path, "w") as lines:
+    for path in models:
+        name = os.path.basename(path)[: -len(".mesh")]
+        report = os.path.join(args.out, name + ".json")
+        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        t0 = time.perf_counter()
+        p = subprocess.run([args.exe, "map", path, "-o", os.path.join(args.out, name + ".vtu"),
+                            "--report", report, "--svg", os.path.join(args.out, name + "-svg")],
+                           capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        peak_mib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+        if p.returncode != 0:
+            print("%s: ballmap map failed (%d): %s" % (name, p.returncode, p.stderr.strip()[-400:]))
+            rows.append({"model": name, "failed": p.stderr.strip()[-200:]})
+            continue
+        r = json.load(open(report))
+        r["model"] = name
+        r["wall_seconds"] = wall
+        r["peak_rss_mib"] = peak_mib if peak_mib > before / 1024 else None
+        lines.write(json.dumps(r) + "\n")
+        rows.append(r)
+        print("%s: %.2f s, OMT %d iterations, %.3g max rel error" %
+              (name, wall, r["omt"]["newton_iterations"], r["omt"]["max_rel_cell_error"]))
+
+md = ["Machine: %s, %d cores (%s)." % (platform.node(), os.cpu_count(), platform.processor() or platform.machine()),
+      "",
+      "| model | V | T | sphere s | folds | harmonic s | harmonic inverted | OMT iters | OMT s | max rel err | empty | map inverted | vol p95 harm | vol p95 OMT | wall s | peak MiB | paper iters | paper s | paper flips |",
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+for r in rows:
+    if "failed" in r:
+        md.append("| %s | failed: %s |" % (r["model"], r["failed"].replace("|", "/")))
+        continue
+    base = r["model"].rsplit("_", 1)[0]
+    paper = PAPER.get(base)
+    p = ("%d | %d | %d" % paper[2:5]) if paper else "– | – | –"
+    md.append("| %s | %d | %d | %.2f | %d | %.2f | %d | %d | %.2f | %.1e | %d | %d | %.3f | %.3f | %.1f | %s | %s |" % (
+        r["model"], r["input"]["vertices"], r["input"]["tets"], r["sphere_map"]["seconds"],
+        r["sphere_map"]["folded_triangles"], r["harmonic_map"]["seconds"], r["harmonic_map"]["inverted_tets"],
+        r["omt"]["newton_iterations"], r["omt"]["seconds"], r["omt"]["max_rel_cell_error"], r["omt"]["empty_cells"],
+        r["map"]["inverted_tets"], r["harmonic_map"]["volume_distortion"]["p95"], r["map"]["volume_distortion"]["p95"],
+        r["wall_seconds"], "%.0f" % r["peak_rss_mib"] if r.get("peak_rss_mib") else "–", p))
+table = os.path.join(args.out, "map.md")
+open(table, "w").write("\n".join(md) + "\n")
+print("\n".join(md))
+print("\nwrote %s and %s" % (lines_path, table))
+sys.exit(1 if any("failed" in r for r in rows) else 0)
