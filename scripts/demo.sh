@@ -1,18 +1,23 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The demo: mesh a built-in example shape, check it, convert it to every writable format.
+# The demo: mesh a built-in example shape, check it, map it onto the unit ball (with flip
+# repair, report, distortion histograms and a morphing sequence), convert it.
 # Usage: scripts/demo.sh BALLMAP_EXE OUT_DIR
 set -euo pipefail
 exe=$1 out=$2
 mkdir -p "$out"
-echo "== ballmap make-example starfish (an implicit shape with thin arms, CGAL Mesh_3)"
-"$exe" make-example starfish -o "$out/starfish.mesh"
+echo "== ballmap make-example peanut (two lobes and a waist, an implicit shape meshed with CGAL Mesh_3)"
+"$exe" make-example peanut -o "$out/peanut.mesh"
 echo "== ballmap check"
-"$exe" check "$out/starfish.mesh"
+"$exe" check "$out/peanut.mesh"
+echo "== ballmap map: sphere map, harmonic map, OMT, centroids, flip repair"
+"$exe" map "$out/peanut.mesh" -o "$out/peanut-ball.vtu" --report "$out/peanut-report.json" \
+  --svg "$out" --morph 8
 echo "== ballmap convert to .vtu and .msh"
-"$exe" convert "$out/starfish.mesh" "$out/starfish.vtu"
-"$exe" convert "$out/starfish.mesh" "$out/starfish.msh"
-"$exe" info --json "$out/starfish.vtu" > "$out/starfish.json"
+"$exe" convert "$out/peanut.mesh" "$out/peanut.vtu"
+"$exe" convert "$out/peanut.mesh" "$out/peanut.msh"
 echo
-echo "demo outputs in $out/:"
+echo "demo outputs in $out/: the ball mesh peanut-ball.vtu (open it in ParaView; point data"
+echo "'source' is the solid), peanut-report.json, distortion.svg (harmonic vs OMT), the"
+echo "morphing sequence peanut-ball-morph/peanut-ball.pvd, and the converted meshes:"
 ls -l "$out"
