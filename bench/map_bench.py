@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: GPL-3.0-or-later
 # `make bench`: runs `ballmap map` on every ../shared/data/tets/*_L.mesh and writes one JSON
-# line per model (the report plus wall time and peak memory) and a Markdown table beside
-# the paper's Table 1. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB]
+# line per model (the report plus wall time and peak memory) and a Markdown table (with the
+# flip repair's counts and time) beside the paper's Table 1. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB]
 import argparse
 import glob
 import json
@@ -62,20 +62,24 @@ with open(lines_path, "w") as lines:
 
 md = ["Machine: %s, %d cores (%s)." % (platform.node(), os.cpu_count(), platform.processor() or platform.machine()),
       "",
-      "| model | V | T | sphere s | folds | harmonic s | harmonic inverted | OMT iters | OMT s | max rel err | empty | map inverted | vol p95 harm | vol p95 OMT | wall s | peak MiB | paper iters | paper s | paper flips |",
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+      "| model | V | T | sphere s | folds | harmonic s | harmonic inverted | OMT iters | OMT s | max rel err | empty | map inverted | repair: inverted | repair: folded | repair s | vol p95 harm | vol p95 OMT | wall s | peak MiB | paper iters | paper s | paper flips |",
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for r in rows:
     if "failed" in r:
         md.append("| %s | failed: %s |" % (r["model"], r["failed"].replace("|", "/")))
         continue
     base = r["model"].rsplit("_", 1)[0]
-    paper = PAPER.get(base)
+    paper = PAPER.get(base) if r["model"].endswith("_L") else None  # Table 1 models are L-sized
     p = ("%d | %d | %d" % paper[2:5]) if paper else "– | – | –"
-    md.append("| %s | %d | %d | %.2f | %d | %.2f | %d | %d | %.2f | %.1e | %d | %d | %.3f | %.3f | %.1f | %s | %s |" % (
+    f = r["map"].get("flipfix")
+    repair = ("%d → %d | %d → %d | %.2f" % (f["inverted_tets_before"], f["inverted_tets_after"],
+                                            f["folded_triangles_before"], f["folded_triangles_after"], f["seconds"])
+              if f else "– | – | –")
+    md.append("| %s | %d | %d | %.2f | %d | %.2f | %d | %d | %.2f | %.1e | %d | %d | %s | %.3f | %.3f | %.1f | %s | %s |" % (
         r["model"], r["input"]["vertices"], r["input"]["tets"], r["sphere_map"]["seconds"],
         r["sphere_map"]["folded_triangles"], r["harmonic_map"]["seconds"], r["harmonic_map"]["inverted_tets"],
         r["omt"]["newton_iterations"], r["omt"]["seconds"], r["omt"]["max_rel_cell_error"], r["omt"]["empty_cells"],
-        r["map"]["inverted_tets"], r["harmonic_map"]["volume_distortion"]["p95"], r["map"]["volume_distortion"]["p95"],
+        r["map"]["inverted_tets"], repair, r["harmonic_map"]["volume_distortion"]["p95"], r["map"]["volume_distortion"]["p95"],
         r["wall_seconds"], "%.0f" % r["peak_rss_mib"] if r.get("peak_rss_mib") else "–", p))
 table = os.path.join(args.out, "map.md")
 open(table, "w").write("\n".join(md) + "\n")
