@@ -5,18 +5,26 @@
 
 namespace ballmap {
 
-VertexTets vertex_tets(const RowMatrixX4i& T, int num_vertices) {
+namespace {
+// Vertex-to-element incidence in compressed form, for elements of K vertices.
+template <int K>
+VertexTets vertex_incidence(const Eigen::Matrix<int, Eigen::Dynamic, K>& E, int num_vertices) {
   VertexTets vt;
   vt.offset.assign(num_vertices + 1, 0);
-  for (int t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) ++vt.offset[T(t, k) + 1];
+  for (int e = 0; e < E.rows(); ++e)
+    for (int k = 0; k < K; ++k) ++vt.offset[E(e, k) + 1];
   for (int v = 0; v < num_vertices; ++v) vt.offset[v + 1] += vt.offset[v];
   vt.tet.resize(vt.offset.back());
   std::vector<int> fill(vt.offset.begin(), vt.offset.end() - 1);
-  for (int t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) vt.tet[fill[T(t, k)]++] = t;
+  for (int e = 0; e < E.rows(); ++e)
+    for (int k = 0; k < K; ++k) vt.tet[fill[E(e, k)]++] = e;
   return vt;
 }
+}  // namespace
+
+VertexTets vertex_tets(const RowMatrixX4i& T, int num_vertices) { return vertex_incidence(T, num_vertices); }
+
+VertexTets vertex_faces(const RowMatrixX3i& F, int num_vertices) { return vertex_incidence(F, num_vertices); }
 
 std::vector<std::array<int, 2>> unique_edges(const RowMatrixX4i& T) {
   std::vector<std::array<int, 2>> edges;

@@ -121,19 +121,6 @@ std::vector<SeededRegion> merged_regions(const VertexGraph& graph, const std::ve
   return out;
 }
 
-VertexTets vertex_faces(const RowMatrixX3i& F, int num_vertices) {
-  VertexTets incidence;
-  incidence.offset.assign(num_vertices + 1, 0);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) ++incidence.offset[F(f, i) + 1];
-  for (int v = 0; v < num_vertices; ++v) incidence.offset[v + 1] += incidence.offset[v];
-  incidence.tet.resize(3 * F.rows());
-  std::vector<int> next(incidence.offset.begin(), incidence.offset.end() - 1);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) incidence.tet[next[F(f, i)]++] = f;
-  return incidence;
-}
-
 RegionGeometry region_geometry(const TetMesh& source, double reference_scale, const Eigen::VectorXd& target_volume,
                                const RowMatrixX3d& ball, const std::vector<char>& on_sphere, const RingRegion& region,
                                const VertexTets& incidence, const RowMatrixX3i& F, const VertexTets& face_incidence) {

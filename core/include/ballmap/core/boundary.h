@@ -11,8 +11,6 @@
 
 namespace ballmap {
 
-using RowMatrixX3i = Eigen::Matrix<int, Eigen::Dynamic, 3>;
-
 // OpenMesh's default points are single precision; the sphere map needs the mesh's doubles.
 struct SurfaceTraits : public OpenMesh::DefaultTraits {
   using Point = OpenMesh::Vec3d;

@@ -9,6 +9,7 @@ namespace ballmap {
 
 using RowMatrixX3d = Eigen::Matrix<double, Eigen::Dynamic, 3>;
 using RowMatrixX4i = Eigen::Matrix<int, Eigen::Dynamic, 4>;
+using RowMatrixX3i = Eigen::Matrix<int, Eigen::Dynamic, 3>;  // triangles
 
 struct TetMesh {
   RowMatrixX3d V;  // #V by 3 vertex positions

@@ -16,6 +16,8 @@ struct VertexTets {
   std::vector<int> tet;     // 4 #T, increasing tet index within each vertex
 };
 VertexTets vertex_tets(const RowMatrixX4i& T, int num_vertices);
+// The same incidence for triangles: the triangles of vertex v are tet[offset[v] .. offset[v+1]).
+VertexTets vertex_faces(const RowMatrixX3i& F, int num_vertices);
 
 // One face of one tet: key holds its vertex indices sorted, local the opposite vertex
 // slot k (the face is kTetFaces[k] of the tet).

@@ -55,12 +55,9 @@ struct RegionGeometry {
 // Builds the local problem of region. source: the normalized source mesh (its tets give the
 // reference shapes, scaled by reference_scale so that their volumes are target_volume);
 // ball: the current image; on_sphere: #V flags; incidence: vertex_tets of source.T;
-// F: the boundary triangles; face_incidence: the triangles of each vertex (vertex_faces).
+// F: the boundary triangles; face_incidence: the triangles of each vertex (vertex_faces in core/topology.h).
 RegionGeometry region_geometry(const TetMesh& source, double reference_scale, const Eigen::VectorXd& target_volume,
                                const RowMatrixX3d& ball, const std::vector<char>& on_sphere, const RingRegion& region,
                                const VertexTets& incidence, const RowMatrixX3i& F, const VertexTets& face_incidence);
-
-// The boundary triangles of each vertex, in the VertexTets form (offsets into face lists).
-VertexTets vertex_faces(const RowMatrixX3i& F, int num_vertices);
 
 }  // namespace ballmap
