@@ -16,7 +16,8 @@ test-deps:
 	@scripts/deps.sh test
 
 configure:
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > $(BUILD).configure.log 2>&1 || { cat $(BUILD).configure.log; exit 1; }
+	@mkdir -p $(BUILD)
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > $(BUILD)/configure.log 2>&1 || { cat $(BUILD)/configure.log; exit 1; }
 
 build: deps configure
 	@cmake --build $(BUILD) -j $(JOBS)
@@ -33,4 +34,4 @@ bench: build
 	@$(BUILD)/bench/bench_ball_cell
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log out
+	rm -rf $(BUILD) out
