@@ -129,6 +129,34 @@ expect(code == 2 and "ball" in err and not os.path.exists(os.path.join(work, "x.
 code, out, err = run("make-example", "ball", "-o", os.path.join(work, "ball.mesh"), "--size", "-1")
 expect(code == 2, "a negative --size is rejected")
 
+# ballmap map / repair on the project's own example shape.
+example = os.path.join(work, "ellipsoid.mesh")
+code, out, err = run("make-example", "ellipsoid", "-o", example, "--size", "0.3")
+expect(code == 0 and os.path.exists(example), "make-example ellipsoid")
+ball = os.path.join(work, "ellipsoid-ball.vtu")
+report = os.path.join(work, "ellipsoid-report.json")
+code, out, err = run("map", example, "-o", ball, "--report", report, "--svg", os.path.join(work, "svg"), "--morph", "3")
+rep = json.load(open(report)) if code == 0 and os.path.exists(report) else {}
+expect(code == 0 and rep.get("omt", {}).get("converged") is True and rep.get("map", {}).get("inverted_tets") == 0,
+       "map converges and leaves no inverted tet: %s" % err.strip()[-300:])
+expect(all(k in rep for k in ["input", "sphere_map", "harmonic_map", "omt", "map"]) and "flipfix" in rep.get("map", {}),
+       "the map report has every section")
+expect(os.path.exists(os.path.join(work, "svg", "distortion.svg")), "map --svg writes the histograms")
+expect(os.path.exists(os.path.join(work, "ellipsoid-ball-morph", "ellipsoid-ball.pvd")), "map --morph writes a .pvd")
+expect("[omt" in err and out == "", "map reports progress on stderr, nothing on stdout")
+repaired = os.path.join(work, "repaired.vtu")
+code, out, err = run("repair", ball, "-o", repaired)
+expect(code == 0 and os.path.exists(repaired), "repair of a ball mesh written by map")
+plain = os.path.join(work, "cube-out.vtu")
+code, out, err = run("repair", plain, "-o", os.path.join(work, "no.vtu"))
+expect(code == 2 and "source" in err and not os.path.exists(os.path.join(work, "no.vtu")),
+       "repair of a .vtu without the 'source' array exits 2")
+for bad_args, what in [(["--morph", "1"], "--morph 1"), (["--sphere-method", "spin"], "an unknown sphere method"),
+                       (["--tolerance", "0"], "a zero tolerance")]:
+    target = os.path.join(work, "bad-map.vtu")
+    code, out, err = run("map", example, "-o", target, *bad_args)
+    expect(code == 2 and not os.path.exists(target), "map with %s exits 2 and writes nothing" % what)
+
 if shared and os.path.isdir(os.path.join(shared, "bad")):
     for name in sorted(os.listdir(os.path.join(shared, "bad"))):
         if name == "FAULTS.txt":
