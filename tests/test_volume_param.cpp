@@ -81,3 +81,14 @@ TEST(VolumeParam, SameResultWithOneOrTwoThreads) {
   EXPECT_EQ(one.omt.heights, two.omt.heights);
   EXPECT_EQ(one.harmonic.X, two.harmonic.X);
 }
+
+TEST(VolumeParam, ThinArmsSqueezedByTheHarmonicMapStillConverge) {
+  // The starfish's arm tips shrink exponentially under the conformal sphere map: the OMT
+  // starts with cells ~1e-12 and first admissible damped steps ~2^-21.
+  const BallMapResult r = volume_preserving_map(make_example("starfish"));
+  ASSERT_TRUE(r.omt.converged) << "max relative cell error " << r.omt.max_rel_error;
+  EXPECT_EQ(r.omt.empty_cells, 0);
+  EXPECT_LT(r.omt.history[1].step, 1e-4);  // damping was needed
+  EXPECT_EQ(r.omt.history.back().step, 1.0);  // and the end is full Newton steps
+  EXPECT_LE(r.omt.iterations, 30);
+}

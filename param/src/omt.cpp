@@ -33,9 +33,11 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 
 constexpr double kBallVolume = 4 * std::numbers::pi / 3;
 
-// The smallest damped Newton step tried; below it the residual is at the rounding level of the
-// cell volumes and the iteration stops.
-constexpr double kMinStep = 0x1p-20;
+// The smallest damped Newton step tried. Where a thin part of the solid is squeezed by the
+// harmonic map, its image points are ~1e-5 apart with cells ~1e-13, and the first admissible
+// steps are ~2^-21 (bunny, elephant, the starfish example); 2^-50 leaves room for that, and
+// below it the step is at the rounding level of the heights.
+constexpr double kMinStep = 0x1p-50;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -336,7 +338,10 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
   start(P, options, current, work);
 
   // Kitagawa–Mérigot–Thibert's damped Newton: every accepted iterate keeps all masses >= ε₀ and
-  // shrinks the residual by the factor (1 - step/2) at least, with the largest step 2^-k doing so.
+  // shrinks the residual by the factor (1 - step/2) at least. KMT try the steps 2^-k from k = 0;
+  // we start at 4x the last accepted step (capped at 1), which keeps both conditions and the
+  // quadratic end (full steps return within a few iterations) but skips the ~20 trial diagrams per
+  // iteration that a run of tiny steps would otherwise cost.
   const double eps0 = std::min(current.volumes.minCoeff(), A.minCoeff()) / 2;
   Residual r = residual(current.volumes, A);
   auto report = [&](double step) {
@@ -344,12 +349,14 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
     if (progress) progress(result.history.back());
   };
   report(0);
+  double last_step = 1;
   while (r.max_rel > options.tolerance && result.iterations < options.max_iterations) {
     const VectorXd delta = newton_direction(P, current, A, r.max_rel, work);
-    double step = 1;
+    double step = std::min(1.0, 4 * last_step);
     Residual rt;
     while (step >= kMinStep && !damped_step_accepted(P, A, current, delta, step, eps0, r, trial, rt, work)) step /= 2;
     if (step < kMinStep) break;
+    last_step = step;
     std::swap(current, trial);
     r = rt;
     ++result.iterations;
