@@ -92,7 +92,9 @@ int run_map(const MapCommand& cmd) {
   BallMapResult r = volume_preserving_map(input.mesh, options, print_progress);
   const MapDistortion harmonic = map_distortion(r.source, r.harmonic.X);
   FlipRepairReport repair;
+  MapDistortion before_repair;
   if (cmd.repair) {
+    before_repair = map_distortion(r.source, r.ball);
     repair = repair_flips(r.source, r.ball, r.boundary_vertices);
     print_repair(repair);
   }
@@ -104,7 +106,12 @@ int run_map(const MapCommand& cmd) {
   if (!cmd.report.empty()) {
     nlohmann::json report = map_report(r, harmonic, final_map);
     report["input"]["file"] = cmd.in;
-    if (cmd.repair) report["map"]["flipfix"] = flipfix_to_json(repair);
+    if (cmd.repair) {
+      report["map"]["flipfix"] = flipfix_to_json(repair);
+      report["map"]["before_repair"] = {{"inverted_tets", before_repair.inverted_tets},
+                                        {"volume_distortion", stats_to_json(before_repair.volume)},
+                                        {"angle_distortion", stats_to_json(before_repair.angle)}};
+    }
     write_atomically(cmd.report, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
     std::cerr << "wrote " << cmd.report << "\n";
   }

@@ -8,7 +8,6 @@ import glob
 import json
 import os
 import platform
-import resource
 import subprocess
 import sys
 import time
@@ -40,21 +39,25 @@ with open(lines_path, "w") as lines:
     for path in models:
         name = os.path.basename(path)[: -len(".mesh")]
         report = os.path.join(args.out, name + ".json")
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        log_path = os.path.join(args.out, name + ".log")
         t0 = time.perf_counter()
-        p = subprocess.run([args.exe, "map", path, "-o", os.path.join(args.out, name + ".vtu"),
-                            "--report", report, "--svg", os.path.join(args.out, name + "-svg")],
-                           capture_output=True, text=True)
+        with open(log_path, "w") as log:
+            child = subprocess.Popen([args.exe, "map", path, "-o", os.path.join(args.out, name + ".vtu"),
+                                      "--report", report, "--svg", os.path.join(args.out, name + "-svg")],
+                                     stdout=subprocess.DEVNULL, stderr=log)
+            _, status, usage = os.wait4(child.pid, 0)  # this child's own peak memory
         wall = time.perf_counter() - t0
-        peak_mib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        if p.returncode != 0:
-            print("%s: ballmap map failed (%d): %s" % (name, p.returncode, p.stderr.strip()[-400:]))
-            rows.append({"model": name, "failed": p.stderr.strip()[-200:]})
+        peak_mib = usage.ru_maxrss / 1024
+        code = os.waitstatus_to_exitcode(status)
+        if code != 0:
+            err = open(log_path).read().strip()
+            print("%s: ballmap map failed (%d): %s" % (name, code, err[-400:]))
+            rows.append({"model": name, "failed": err[-200:]})
             continue
         r = json.load(open(report))
         r["model"] = name
         r["wall_seconds"] = wall
-        r["peak_rss_mib"] = peak_mib if peak_mib > before / 1024 else None
+        r["peak_rss_mib"] = peak_mib
         lines.write(json.dumps(r) + "\n")
         rows.append(r)
         print("%s: %.2f s, OMT %d iterations, %.3g max rel error" %
@@ -80,7 +83,7 @@ for r in rows:
         r["sphere_map"]["folded_triangles"], r["harmonic_map"]["seconds"], r["harmonic_map"]["inverted_tets"],
         r["omt"]["newton_iterations"], r["omt"]["seconds"], r["omt"]["max_rel_cell_error"], r["omt"]["empty_cells"],
         r["map"]["inverted_tets"], repair, r["harmonic_map"]["volume_distortion"]["p95"], r["map"]["volume_distortion"]["p95"],
-        r["wall_seconds"], "%.0f" % r["peak_rss_mib"] if r.get("peak_rss_mib") else "–", p))
+        r["wall_seconds"], "%.0f" % r["peak_rss_mib"], p))
 table = os.path.join(args.out, "map.md")
 open(table, "w").write("\n".join(md) + "\n")
 print("\n".join(md))
