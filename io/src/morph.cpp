@@ -20,10 +20,9 @@ namespace {
 
 // "base_0007.vtu": zero-padded to at least four digits, to as many as the last frame needs.
 std::string frame_name(const std::string& base_name, int k, int frames) {
-  const int digits = std::max(4, static_cast<int>(std::to_string(frames - 1).size()));
-  char index[32];
-  std::snprintf(index, sizeof index, "%0*d", digits, k);
-  return base_name + "_" + index + ".vtu";
+  const size_t digits = std::max<size_t>(4, std::to_string(frames - 1).size());
+  const std::string index = std::to_string(k);
+  return base_name + "_" + std::string(digits - index.size(), '0') + index + ".vtu";
 }
 
 // log(vol(frame) / vol(source)) per tet; NaN where either tet is not positively oriented.
