@@ -96,6 +96,9 @@ class VtuReader {
   Scalar array_type(const XmlElement& array) const;
   int64_t components(const XmlElement& array) const;
   std::string binary_payload(const XmlElement& array);
+  // The bytes of a binary or appended array of `type`, checked to hold whole values;
+  // nullopt for an ascii one.
+  std::optional<std::string> binary_values(const XmlElement& array, Scalar type);
   std::string payload(const XmlElement& array, ByteSource& source);
   uint64_t header_word(ByteSource& source);
   std::string inflate_blocks(const XmlElement& array, ByteSource& source);
@@ -273,29 +276,30 @@ std::vector<T> VtuReader::ascii_values(const XmlElement& array) {
   return values;
 }
 
-std::vector<double> VtuReader::doubles(const XmlElement& array) {
-  const Scalar type = array_type(array);
+std::optional<std::string> VtuReader::binary_values(const XmlElement& array, Scalar type) {
   const std::string* format = array.attribute("format");
-  if (!format || *format == "ascii") return ascii_values<double>(array);
+  if (!format || *format == "ascii") return std::nullopt;
   if (*format != "binary" && *format != "appended")
     fail(array, "has format=\"" + *format + "\" (expected ascii, binary or appended)");
-  const std::string bytes = binary_payload(array);
+  std::string bytes = binary_payload(array);
   if (bytes.size() % scalar_size(type) != 0)
     fail(array, "holds " + std::to_string(bytes.size()) + " bytes, not a whole number of values");
-  return decode_doubles(bytes, type, enc_.big_endian);
+  return bytes;
+}
+
+std::vector<double> VtuReader::doubles(const XmlElement& array) {
+  const Scalar type = array_type(array);
+  const std::optional<std::string> bytes = binary_values(array, type);
+  if (!bytes) return ascii_values<double>(array);
+  return decode_doubles(*bytes, type, enc_.big_endian);
 }
 
 std::vector<int64_t> VtuReader::integers(const XmlElement& array) {
   const Scalar type = array_type(array);
   if (scalar_is_float(type)) fail(array, "has a floating-point type; an integer type is needed");
-  const std::string* format = array.attribute("format");
-  if (!format || *format == "ascii") return ascii_values<int64_t>(array);
-  if (*format != "binary" && *format != "appended")
-    fail(array, "has format=\"" + *format + "\" (expected ascii, binary or appended)");
-  const std::string bytes = binary_payload(array);
-  if (bytes.size() % scalar_size(type) != 0)
-    fail(array, "holds " + std::to_string(bytes.size()) + " bytes, not a whole number of values");
-  std::optional<std::vector<int64_t>> values = decode_integers(bytes, type, enc_.big_endian);
+  const std::optional<std::string> bytes = binary_values(array, type);
+  if (!bytes) return ascii_values<int64_t>(array);
+  std::optional<std::vector<int64_t>> values = decode_integers(*bytes, type, enc_.big_endian);
   if (!values) fail(array, "holds a value too large for a 64-bit signed integer");
   return *std::move(values);
 }
