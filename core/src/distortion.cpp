@@ -58,32 +58,43 @@ DistributionStats describe(std::vector<double> values) {
   return s;
 }
 
+Eigen::VectorXd log_volume_ratios(const TetMesh& source, const Eigen::VectorXd& source_volumes,
+                                  const RowMatrixX3d& image) {
+  Eigen::VectorXd ratio(source.num_tets());
+  for (int t = 0; t < source.num_tets(); ++t) {
+    const TetCorners f = corners(image, source.T, t);
+    const bool positive = source_volumes[t] > 0 && orient3d(f.p[0], f.p[1], f.p[2], f.p[3]) > 0;
+    ratio[t] = positive ? std::log(signed_volume(f.p[0], f.p[1], f.p[2], f.p[3]) / source_volumes[t])
+                        : std::numeric_limits<double>::quiet_NaN();
+  }
+  return ratio;
+}
+
 MapDistortion map_distortion(const TetMesh& source, const RowMatrixX3d& image) {
   if (image.rows() != source.V.rows())
     throw std::invalid_argument("map_distortion: the image has " + std::to_string(image.rows()) +
                                 " vertices, the source " + std::to_string(source.V.rows()));
   const int m = source.num_tets();
+  const Eigen::VectorXd source_volumes = tet_volumes(source);
+  for (int t = 0; t < m; ++t)
+    if (!(source_volumes[t] > 0))
+      throw std::invalid_argument("map_distortion: source tet " + std::to_string(t) +
+                                  " has non-positive volume " + std::to_string(source_volumes[t]));
   MapDistortion d;
-  d.log_volume_ratio.resize(m);
+  // §5.4: the log of the ratio of the image's volume to the source's, per tet (NaN: inverted) ...
+  d.log_volume_ratio = log_volume_ratios(source, source_volumes, image);
   d.inverted.assign(m, 0);
   d.log_angle_ratio.reserve(6 * static_cast<size_t>(m));
   std::vector<double> log_volumes;
   log_volumes.reserve(m);
   for (int t = 0; t < m; ++t) {
-    const TetCorners s = corners(source.V, source.T, t), f = corners(image, source.T, t);
-    const double source_volume = signed_volume(s.p[0], s.p[1], s.p[2], s.p[3]);
-    if (!(source_volume > 0))
-      throw std::invalid_argument("map_distortion: source tet " + std::to_string(t) +
-                                  " has non-positive volume " + std::to_string(source_volume));
-    if (orient3d(f.p[0], f.p[1], f.p[2], f.p[3]) <= 0) {
+    if (std::isnan(d.log_volume_ratio[t])) {
       d.inverted[t] = 1;
       ++d.inverted_tets;
-      d.log_volume_ratio[t] = std::numeric_limits<double>::quiet_NaN();
       continue;
     }
-    // §5.4: the log of the ratio of the image's volume to the source's, per tet ...
-    d.log_volume_ratio[t] = std::log(signed_volume(f.p[0], f.p[1], f.p[2], f.p[3]) / source_volume);
     log_volumes.push_back(d.log_volume_ratio[t]);
+    const TetCorners s = corners(source.V, source.T, t), f = corners(image, source.T, t);
     // ... and of the image's dihedral angle to the source's, per tet edge.
     const auto source_angles = tet_dihedral_angles(s.p[0], s.p[1], s.p[2], s.p[3]);
     const auto image_angles = tet_dihedral_angles(f.p[0], f.p[1], f.p[2], f.p[3]);

@@ -2,14 +2,12 @@
 #include "ballmap/io/morph.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <stdexcept>
 
+#include "ballmap/core/distortion.h"
 #include "ballmap/core/geometry.h"
-#include "ballmap/core/orientation.h"
 #include "ballmap/io/atomic_write.h"
 #include "ballmap/io/mesh_io.h"
 #include "xml_scan.h"
@@ -23,20 +21,6 @@ std::string frame_name(const std::string& base_name, int k, int frames) {
   const size_t digits = std::max<size_t>(4, std::to_string(frames - 1).size());
   const std::string index = std::to_string(k);
   return base_name + "_" + std::string(digits - index.size(), '0') + index + ".vtu";
-}
-
-// log(vol(frame) / vol(source)) per tet; NaN where either tet is not positively oriented.
-Eigen::MatrixXd log_volume_ratio(const TetMesh& source, const Eigen::VectorXd& source_volume,
-                                 const RowMatrixX3d& frame) {
-  Eigen::MatrixXd ratio(source.num_tets(), 1);
-  for (int t = 0; t < source.num_tets(); ++t) {
-    const Eigen::Vector3d a = frame.row(source.T(t, 0)), b = frame.row(source.T(t, 1)),
-                          c = frame.row(source.T(t, 2)), d = frame.row(source.T(t, 3));
-    const bool positive = orient3d(a, b, c, d) > 0 && source_volume[t] > 0;
-    ratio(t, 0) = positive ? std::log(signed_volume(a, b, c, d) / source_volume[t])
-                           : std::numeric_limits<double>::quiet_NaN();
-  }
-  return ratio;
 }
 
 // ParaView's collection format: one DataSet per frame, file names relative to the .pvd.
@@ -76,7 +60,7 @@ MorphSequence write_morph_sequence(const std::string& dir, const std::string& ba
     // t = k / (frames - 1); at t = 0 and t = 1 the blend is exactly the source and the ball.
     const double t = static_cast<double>(k) / (frames - 1);
     file.mesh.V = (1 - t) * source.V + t * ball;
-    file.cell_data = {{"log_volume_ratio", log_volume_ratio(source, source_volume, file.mesh.V)}};
+    file.cell_data = {{"log_volume_ratio", log_volume_ratios(source, source_volume, file.mesh.V)}};
     names.push_back(frame_name(base_name, k, frames));
     sequence.frames.push_back((folder / names.back()).string());
     write_mesh(sequence.frames.back(), file);

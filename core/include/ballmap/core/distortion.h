@@ -20,6 +20,12 @@ struct DistributionStats {
 // percentiles by linear interpolation between order statistics (numpy's default).
 DistributionStats describe(std::vector<double> values);
 
+// Per tet log(vol(image) / vol(source)) (§5.4), given source_volumes = tet_volumes(source);
+// NaN where the image tet is not positively oriented (exact predicate) or the source tet has
+// no positive volume. #T vector.
+Eigen::VectorXd log_volume_ratios(const TetMesh& source, const Eigen::VectorXd& source_volumes,
+                                  const RowMatrixX3d& image);
+
 struct MapDistortion {
   Eigen::VectorXd log_volume_ratio;  // #T: log(vol(image) / vol(source)); NaN for inverted tets
   std::vector<double> log_angle_ratio;  // 6 per non-inverted tet: log(angle(image) / angle(source))
