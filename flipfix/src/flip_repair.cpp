@@ -111,15 +111,13 @@ RegionOutcome repair_region(const RepairContext& ctx, const RingRegion& region, 
   return RegionOutcome::kRepaired;
 }
 
-// log(volume / target) of the flagged tets of X that have positive volume.
-DistributionStats log_volume_ratios(const RowMatrixX4i& T, const RowMatrixX3d& X, const Eigen::VectorXd& target,
-                                    const std::vector<char>& flagged) {
+// Statistics of log(volume / target) over the flagged tets of X that are positively oriented.
+DistributionStats flagged_log_volume_stats(const TetMesh& source, const RowMatrixX3d& X, const Eigen::VectorXd& target,
+                                           const std::vector<char>& flagged) {
+  const Eigen::VectorXd ratio = log_volume_ratios(source, target, X);
   std::vector<double> values;
-  for (int t = 0; t < T.rows(); ++t) {
-    if (!flagged[t]) continue;
-    const double v = signed_volume(row(X, T(t, 0)), row(X, T(t, 1)), row(X, T(t, 2)), row(X, T(t, 3)));
-    if (v > 0) values.push_back(std::log(v / target[t]));
-  }
+  for (int t = 0; t < ratio.size(); ++t)
+    if (flagged[t] && !std::isnan(ratio[t])) values.push_back(ratio[t]);
   return describe(std::move(values));
 }
 
@@ -189,8 +187,8 @@ FlipRepairReport repair_flips(const TetMesh& source, RowMatrixX3d& ball, const s
       if (freed[v]) report.freed.push_back(v);
     report.free_vertices = static_cast<int>(report.freed.size());
     for (int v = 0; v < nv; ++v) report.vertices_moved += (ball.row(v).array() != input.row(v).array()).any();
-    report.volume_before = log_volume_ratios(source.T, input, ctx.target, repaired_tet);
-    report.volume_after = log_volume_ratios(source.T, ball, ctx.target, repaired_tet);
+    report.volume_before = flagged_log_volume_stats(source, input, ctx.target, repaired_tet);
+    report.volume_after = flagged_log_volume_stats(source, ball, ctx.target, repaired_tet);
   }
   final_verdict(ctx, ball, report);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
