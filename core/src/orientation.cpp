@@ -15,4 +15,18 @@ int orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Ve
   return o == CGAL::POSITIVE ? 1 : (o == CGAL::NEGATIVE ? -1 : 0);
 }
 
+std::vector<int> inverted_tets(const RowMatrixX4i& T, const RowMatrixX3d& X) {
+  std::vector<int> inverted;
+  for (int t = 0; t < T.rows(); ++t)
+    if (orient3d(X.row(T(t, 0)), X.row(T(t, 1)), X.row(T(t, 2)), X.row(T(t, 3))) <= 0) inverted.push_back(t);
+  return inverted;
+}
+
+std::vector<int> folded_faces(const RowMatrixX3i& F, const RowMatrixX3d& X) {
+  std::vector<int> folded;
+  for (int f = 0; f < F.rows(); ++f)
+    if (orient3d(Eigen::Vector3d::Zero(), X.row(F(f, 0)), X.row(F(f, 1)), X.row(F(f, 2))) <= 0) folded.push_back(f);
+  return folded;
+}
+
 }  // namespace ballmap

@@ -37,21 +37,4 @@ std::vector<int> bad_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball, const
   return bad;
 }
 
-std::vector<int> inverted_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball) {
-  std::vector<int> inverted;
-  for (int t = 0; t < T.rows(); ++t)
-    if (orient3d(corner(ball, T, t, 0), corner(ball, T, t, 1), corner(ball, T, t, 2), corner(ball, T, t, 3)) <= 0)
-      inverted.push_back(t);
-  return inverted;
-}
-
-std::vector<int> folded_faces(const RowMatrixX3i& F, const RowMatrixX3d& ball) {
-  std::vector<int> folded;
-  for (int f = 0; f < F.rows(); ++f)
-    if (orient3d(Eigen::Vector3d::Zero(), ball.row(F(f, 0)).transpose(), ball.row(F(f, 1)).transpose(),
-                 ball.row(F(f, 2)).transpose()) <= 0)
-      folded.push_back(f);
-  return folded;
-}
-
 }  // namespace ballmap

@@ -64,16 +64,6 @@ void check_boundary_input(const TetMesh& mesh, const std::vector<int>& boundary_
   }
 }
 
-int count_inverted_tets(const TetMesh& mesh, const RowMatrixX3d& X) {
-  int inverted = 0;
-  for (int t = 0; t < mesh.num_tets(); ++t) {
-    const Eigen::Vector3d a = X.row(mesh.T(t, 0)), b = X.row(mesh.T(t, 1)), c = X.row(mesh.T(t, 2)),
-                          d = X.row(mesh.T(t, 3));
-    if (orient3d(a, b, c, d) <= 0) ++inverted;
-  }
-  return inverted;
-}
-
 }  // namespace
 
 Eigen::SparseMatrix<double> cotangent_laplacian(const TetMesh& mesh) {
@@ -147,7 +137,7 @@ HarmonicMapResult harmonic_map(const TetMesh& mesh, const std::vector<int>& boun
     for (int i = 0; i < num_interior; ++i) result.X.row(interior_vertex[i]) = X_I.row(i);
   }
   result.solve_seconds = seconds_since(solve_start);
-  result.inverted_tets = count_inverted_tets(mesh, result.X);
+  result.inverted_tets = static_cast<int>(inverted_tets(mesh.T, result.X).size());
   result.seconds = seconds_since(start);
   return result;
 }

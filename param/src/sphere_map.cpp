@@ -14,6 +14,7 @@
 
 #include <chrono>
 
+#include "ballmap/core/orientation.h"
 #include "mobius_centering.h"
 #include "sphere_map_methods.h"
 #include "surface_laplacian.h"
@@ -25,7 +26,7 @@ namespace {
 sphere::SphereIterate conformal(const sphere::SurfaceOperator& op, double step, const SphereMapOptions& options) {
   RowMatrixX3d X = sphere::punctured_conformal_map(op);
   sphere::SphereIterate it;
-  if (sphere::folded_triangles(X, op.F) == 0) {
+  if (folded_faces(op.F, X).empty()) {
     it = sphere::fold_free_polish(op, std::move(X), step, options.energy_tolerance, options.polish_iterations);
   } else {
     it.X = std::move(X);
@@ -54,7 +55,7 @@ SphereMapResult sphere_map(const SurfaceMesh& surface, const SphereMapOptions& o
   result.iterations = it.iterations;
   result.energies = std::move(it.energies);
   result.harmonic_energy = sphere::harmonic_energy(op.K, result.X);
-  result.folded_triangles = sphere::folded_triangles(result.X, op.F);
+  result.folded_triangles = static_cast<int>(folded_faces(op.F, result.X).size());
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SparseLU>
 
+#include "ballmap/core/orientation.h"
 #include "mobius_centering.h"
 #include "sphere_map_methods.h"
 
@@ -215,7 +216,7 @@ RowMatrixX3d punctured_conformal_map(const SurfaceOperator& op) {
   RowMatrixX3d best;
   int best_folds = -1;
   auto consider = [&](RowMatrixX3d X) {
-    const int folds = folded_triangles(X, op.F);
+    const int folds = static_cast<int>(folded_faces(op.F, X).size());
     if (best_folds < 0 || folds < best_folds) {
       best = std::move(X);
       best_folds = folds;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "ballmap/core/orientation.h"
 #include "mobius_centering.h"
 #include "sphere_map_methods.h"
 
@@ -94,7 +95,7 @@ SphereIterate fold_free_polish(const SurfaceOperator& op, RowMatrixX3d X, double
       energies.push_back(stepped.energy);
       next = std::move(stepped);
     }
-    if (!descending || folded_triangles(next.X, op.F) > 0) {
+    if (!descending || !folded_faces(op.F, next.X).empty()) {
       step /= 2;
       ++rejections;
       done = false;

@@ -8,7 +8,6 @@
 
 #include <Eigen/Geometry>
 
-#include "ballmap/core/orientation.h"
 
 namespace ballmap::sphere {
 
@@ -134,14 +133,6 @@ RowMatrixX3d tangential_part(const RowMatrixX3d& laplacian, const RowMatrixX3d& 
   // tangential one; it is the other way round: Δf - ⟨Δf, f⟩f is orthogonal to f, hence
   // tangent to S² at f, and it is the part that vanishes for a harmonic map (eq. 8).
   return laplacian - (laplacian.array() * f.array()).rowwise().sum().matrix().asDiagonal() * f;
-}
-
-int folded_triangles(const RowMatrixX3d& X, const RowMatrixX3i& F) {
-  const Vector3d origin = Vector3d::Zero();
-  int folded = 0;
-  for (int f = 0; f < F.rows(); ++f)
-    if (orient3d(origin, X.row(F(f, 0)), X.row(F(f, 1)), X.row(F(f, 2))) <= 0) ++folded;
-  return folded;
 }
 
 }  // namespace ballmap::sphere

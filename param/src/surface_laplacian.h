@@ -35,8 +35,4 @@ double harmonic_energy(const RowMatrixX3d& f, const RowMatrixX3d& laplacian);
 // Δ_PL f^∥ (eq. 6–7) for f on the unit sphere, from Δ_PL f: row u is Δf(u) - ⟨Δf(u), f(u)⟩ f(u).
 RowMatrixX3d tangential_part(const RowMatrixX3d& laplacian, const RowMatrixX3d& f);
 
-// Number of triangles (a, b, c) of F whose image is folded: orient3d(0, X_a, X_b, X_c) <= 0
-// (exact), i.e. the image triangle faces the origin. X #V by 3.
-int folded_triangles(const RowMatrixX3d& X, const RowMatrixX3i& F);
-
 }  // namespace ballmap::sphere

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "ballmap/core/boundary.h"
+#include "ballmap/core/orientation.h"
 #include "ballmap/core/tet_mesh.h"
 
 namespace ballmap {
@@ -22,12 +23,6 @@ Eigen::VectorXd target_volumes(const TetMesh& source);
 std::vector<int> bad_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball, const Eigen::VectorXd& target,
                           double delta);
 
-// Tets whose image is inverted or flat, decided exactly: orient3d <= 0. Sorted tet indices.
-std::vector<int> inverted_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball);
-
-// Boundary triangles (a, b, c) of F whose image is folded, decided exactly:
-// orient3d(0, a, b, c) <= 0, i.e. the outward normal does not point away from the centre.
-// Sorted row indices of F.
-std::vector<int> folded_faces(const RowMatrixX3i& F, const RowMatrixX3d& ball);
+// The exact verdicts, inverted_tets() and folded_faces(), are in core/orientation.h.
 
 }  // namespace ballmap
