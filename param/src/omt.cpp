@@ -33,11 +33,14 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 
 constexpr double kBallVolume = 4 * std::numbers::pi / 3;
 
-// The smallest damped Newton step tried. Where a thin part of the solid is squeezed by the
-// harmonic map, its image points are ~1e-5 apart with cells ~1e-13, and the first admissible
-// steps are ~2^-21 (bunny, elephant, the starfish example); 2^-50 leaves room for that, and
-// below it the step is at the rounding level of the heights.
-constexpr double kMinStep = 0x1p-50;
+// The smallest damped Newton step tried is 2^-kMaxExponent. Where a thin part of the solid is
+// squeezed by the harmonic map, its image points are ~1e-5 apart with cells ~1e-13, and the first
+// admissible steps are ~2^-24 (bunny, elephant, the starfish example); 2^-50 leaves room for that,
+// and below it the step is at the rounding level of the heights.
+constexpr int kMaxExponent = 50;
+
+// The first step tried is 2^kGrowth times the last accepted one (capped at 1).
+constexpr int kGrowth = 2;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -338,10 +341,12 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
   start(P, options, current, work);
 
   // Kitagawa–Mérigot–Thibert's damped Newton: every accepted iterate keeps all masses >= ε₀ and
-  // shrinks the residual by the factor (1 - step/2) at least. KMT try the steps 2^-k from k = 0;
-  // we start at 4x the last accepted step (capped at 1), which keeps both conditions and the
-  // quadratic end (full steps return within a few iterations) but skips the ~20 trial diagrams per
-  // iteration that a run of tiny steps would otherwise cost.
+  // shrinks the residual by the factor (1 - step/2) at least. KMT take the largest acceptable step
+  // 2^-k, trying k = 0, 1, 2, ...; we search for it from k_g = the last accepted exponent - kGrowth
+  // (0 at first): k_g itself, then k_g + 1, + 2, + 4, ... until a step is accepted, then by
+  // bisection between that one and the last rejected. Where the acceptable steps are an interval
+  // [0, 2^-k*] (the usual case) this finds 2^-k* itself when k* >= k_g, in about 2 log2(k* - k_g)
+  // diagrams rather than k* - k_g; full steps return within a few iterations (the quadratic end).
   const double eps0 = std::min(current.volumes.minCoeff(), A.minCoeff()) / 2;
   Residual r = residual(current.volumes, A);
   auto report = [&](double step) {
@@ -349,18 +354,31 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
     if (progress) progress(result.history.back());
   };
   report(0);
-  double last_step = 1;
+  int last_exponent = 0;
+  Diagram best;
   while (r.max_rel > options.tolerance && result.iterations < options.max_iterations) {
     const VectorXd delta = newton_direction(P, current, A, r.max_rel, work);
-    double step = std::min(1.0, 4 * last_step);
-    Residual rt;
-    while (step >= kMinStep && !damped_step_accepted(P, A, current, delta, step, eps0, r, trial, rt, work)) step /= 2;
-    if (step < kMinStep) break;
-    last_step = step;
-    std::swap(current, trial);
-    r = rt;
+    Residual rt, rbest;
+    int rejected = std::max(0, last_exponent - kGrowth) - 1;  // the largest exponent rejected so far
+    int exponent = -1;                                         // the smallest accepted
+    auto probe = [&](int k) {
+      if (damped_step_accepted(P, A, current, delta, std::ldexp(1.0, -k), eps0, r, trial, rt, work)) {
+        exponent = k;
+        std::swap(best, trial);
+        rbest = rt;
+      } else {
+        rejected = k;
+      }
+    };
+    for (int k = rejected + 1, increment = 1; exponent < 0 && rejected < kMaxExponent; k = rejected + increment, increment *= 2)
+      probe(std::min(k, kMaxExponent));
+    if (exponent < 0) break;
+    while (exponent - rejected > 1) probe((rejected + exponent) / 2);
+    last_exponent = exponent;
+    std::swap(current, best);
+    r = rbest;
     ++result.iterations;
-    report(step);
+    report(std::ldexp(1.0, -exponent));
   }
 
   result.heights = current.heights;
