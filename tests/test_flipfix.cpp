@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <numbers>
+#include <set>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -92,10 +93,13 @@ int count_folded(const RowMatrixX3i& F, const RowMatrixX3d& X) {
   return n;
 }
 
+// The det floors of c's tets for delta.
+Eigen::VectorXd floors(const BallCase& c, double delta) { return det_floors(c.source.T, boundary_flags(c), delta); }
+
 // The vertices of the bad tets (default delta) and folded triangles of X.
 std::vector<int> defect_vertices(const BallCase& c, const RowMatrixX3d& X) {
   std::vector<int> v;
-  for (int t : bad_tets(c.source.T, X, target_volumes(c.source), FlipRepairOptions{}.delta))
+  for (int t : bad_tets(c.source.T, X, target_volumes(c.source), floors(c, FlipRepairOptions{}.delta)))
     for (int i = 0; i < 4; ++i) v.push_back(c.source.T(t, i));
   for (int f : folded_faces(c.F, X))
     for (int i = 0; i < 3; ++i) v.push_back(c.F(f, i));
@@ -199,7 +203,7 @@ TEST(FlipFix, TheSyntheticBallMapIsValid) {
   const BallCase c = ball_case(8);
   EXPECT_EQ(count_inverted(c.source, c.ball), 0);
   EXPECT_EQ(count_folded(c.F, c.ball), 0);
-  EXPECT_TRUE(bad_tets(c.source.T, c.ball, target_volumes(c.source), 1e-3).empty());
+  EXPECT_TRUE(bad_tets(c.source.T, c.ball, target_volumes(c.source), floors(c, 1e-3)).empty());
   EXPECT_NEAR(target_volumes(c.source).sum(), 4 * std::numbers::pi / 3, 1e-12);
 }
 
@@ -218,8 +222,8 @@ TEST(FlipFix, EnergyGradientMatchesFiniteDifferences) {
   push_through_face(c, X, v, 0, 0.3);
   const RingRegion region = ring_region(vertex_graph(c.source.T, c.source.num_vertices()), {v}, 1);
   const RegionGeometry g = region_geometry(
-      c.source, std::cbrt(4 * std::numbers::pi / 3 / total_volume(c.source)), target_volumes(c.source), X,
-      boundary_flags(c), region, vertex_tets(c.source.T, c.source.num_vertices()), c.F,
+      c.source, std::cbrt(4 * std::numbers::pi / 3 / total_volume(c.source)), target_volumes(c.source),
+      floors(c, 1e-3), X, boundary_flags(c), region, vertex_tets(c.source.T, c.source.num_vertices()), c.F,
       vertex_faces(c.F, c.source.num_vertices()));
   ASSERT_FALSE(g.faces.empty());  // the 1-ring of a vertex near the centre of a 4³ grid reaches the sphere
   std::vector<double> x(3 * g.num_free);
@@ -270,6 +274,51 @@ TEST(FlipFix, OneInvertedTet) {
   EXPECT_EQ(r.max_rings_used, 2);
   expect_repaired(c, input, X, r);
   expect_within_rings(c, input, X, r.max_rings_used);
+}
+
+// A tet with all four vertices on the sphere and two faces on it (a crease of the source
+// surface) is positive only while its two sphere triangles' common edge is locally Delaunay on
+// the sphere; its det J is O(h²), so its floor is 0, not delta. Pulling the opposite vertex of
+// one triangle across the other's circumcircle inverts it; the repair moves the sphere vertices
+// back (lion_vase_L had two such tets left before the ε = 1 start).
+TEST(FlipFix, InvertedTetInscribedInTheSphere) {
+  const BallCase c = ball_case(6);
+  const std::vector<char> on_sphere = boundary_flags(c);
+  const Eigen::VectorXd floor = det_floors(c.source.T, on_sphere, 1e-3);
+  std::set<std::array<int, 3>> boundary;
+  for (int f = 0; f < c.F.rows(); ++f) {
+    std::array<int, 3> k{c.F(f, 0), c.F(f, 1), c.F(f, 2)};
+    std::sort(k.begin(), k.end());
+    boundary.insert(k);
+  }
+  RowMatrixX3d X = c.ball;
+  bool found = false;
+  for (int t = 0; t < c.source.num_tets() && !found; ++t) {
+    const std::array<int, 4> v{c.source.T(t, 0), c.source.T(t, 1), c.source.T(t, 2), c.source.T(t, 3)};
+    const bool inscribed = on_sphere[v[0]] && on_sphere[v[1]] && on_sphere[v[2]] && on_sphere[v[3]];
+    EXPECT_EQ(floor[t], inscribed ? 0.0 : 1e-3) << "tet " << t;
+    if (!inscribed) continue;
+    for (int skip = 0; skip < 4 && !found; ++skip) {  // the vertex d with face (others) not on the sphere
+      std::array<int, 3> others;
+      for (int i = 0, k = 0; i < 4; ++i)
+        if (i != skip) others[k++] = v[i];
+      std::sort(others.begin(), others.end());
+      if (boundary.count(others)) continue;
+      // Pull d along the sphere toward the midpoint of the far edge until the tet inverts.
+      const Eigen::Vector3d d = c.ball.row(v[skip]).transpose();
+      const Eigen::Vector3d m = (c.ball.row(others[0]) + c.ball.row(others[1]) + c.ball.row(others[2])).transpose() / 3;
+      for (double s = 0.05; s < 1 && !found; s += 0.05) {
+        X = c.ball;
+        X.row(v[skip]) = (d + s * (m - d)).normalized().transpose();
+        found = count_inverted(c.source, X) >= 1 && orient3d(X.row(v[0]), X.row(v[1]), X.row(v[2]), X.row(v[3])) < 0;
+      }
+    }
+  }
+  ASSERT_TRUE(found) << "no inscribed tet could be inverted";
+  const RowMatrixX3d input = X;
+  const FlipRepairReport r = repair_flips(c.source, X, c.boundary);
+  EXPECT_GE(r.inverted_before, 1);
+  expect_repaired(c, input, X, r);
 }
 
 TEST(FlipFix, TenInvertedTetsAroundOneVertex) {

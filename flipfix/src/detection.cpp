@@ -27,12 +27,19 @@ Eigen::VectorXd target_volumes(const TetMesh& source) {
   return volume * ((4.0 * std::numbers::pi / 3.0) / volume.sum());
 }
 
+Eigen::VectorXd det_floors(const RowMatrixX4i& T, const std::vector<char>& on_sphere, double delta) {
+  Eigen::VectorXd floor(T.rows());
+  for (int t = 0; t < T.rows(); ++t)
+    floor[t] = on_sphere[T(t, 0)] && on_sphere[T(t, 1)] && on_sphere[T(t, 2)] && on_sphere[T(t, 3)] ? 0.0 : delta;
+  return floor;
+}
+
 std::vector<int> bad_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball, const Eigen::VectorXd& target,
-                          double delta) {
+                          const Eigen::VectorXd& floor) {
   std::vector<int> bad;
   for (int t = 0; t < T.rows(); ++t)
     if (signed_volume(corner(ball, T, t, 0), corner(ball, T, t, 1), corner(ball, T, t, 2), corner(ball, T, t, 3)) <=
-        delta * target[t])
+        floor[t] * target[t])
       bad.push_back(t);
   return bad;
 }

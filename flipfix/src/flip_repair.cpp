@@ -54,12 +54,12 @@ Eigen::Vector3d row(const RowMatrixX3d& X, int v) { return X.row(v).transpose();
 // The region is repaired at the positions of ball: all its tets positively oriented (exactly)
 // and not bad, its boundary triangles unfolded (exactly), its free vertices in the ball.
 bool region_certified(const RegionGeometry& g, const RowMatrixX4i& T, const RowMatrixX3i& F,
-                      const Eigen::VectorXd& target, double delta, const RowMatrixX3d& ball) {
+                      const Eigen::VectorXd& target, const Eigen::VectorXd& floor, const RowMatrixX3d& ball) {
   for (int i = 0; i < g.num_free; ++i)
     if (!in_ball(row(ball, g.vertex[i]), g.on_sphere[i])) return false;
   for (int t : g.tet_index) {
     const Eigen::Vector3d a = row(ball, T(t, 0)), b = row(ball, T(t, 1)), c = row(ball, T(t, 2)), d = row(ball, T(t, 3));
-    if (orient3d(a, b, c, d) <= 0 || signed_volume(a, b, c, d) <= delta * target[t]) return false;
+    if (orient3d(a, b, c, d) <= 0 || signed_volume(a, b, c, d) <= floor[t] * target[t]) return false;
   }
   for (int f : g.face_index)
     if (orient3d(Eigen::Vector3d::Zero(), row(ball, F(f, 0)), row(ball, F(f, 1)), row(ball, F(f, 2))) <= 0) return false;
@@ -73,6 +73,7 @@ struct RepairContext {
   Eigen::VectorXd target;
   double reference_scale;
   std::vector<char> on_sphere;
+  Eigen::VectorXd det_floor;
   RowMatrixX3i F;
   VertexGraph graph;
   VertexTets tet_incidence, face_incidence;
@@ -85,16 +86,15 @@ enum class RegionOutcome { kAlreadyGood, kRepaired, kFailed };
 // Untangles one region of ball in place and keeps the result if certified; otherwise restores it.
 RegionOutcome repair_region(const RepairContext& ctx, const RingRegion& region, double seconds_left,
                             RowMatrixX3d& ball, std::vector<char>& freed, std::vector<char>& repaired_tet) {
-  const RegionGeometry g = region_geometry(ctx.source, ctx.reference_scale, ctx.target, ball, ctx.on_sphere, region,
+  const RegionGeometry g = region_geometry(ctx.source, ctx.reference_scale, ctx.target, ctx.det_floor, ball, ctx.on_sphere, region,
                                            ctx.tet_incidence, ctx.F, ctx.face_incidence);
-  if (region_certified(g, ctx.source.T, ctx.F, ctx.target, ctx.options.delta, ball)) return RegionOutcome::kAlreadyGood;
+  if (region_certified(g, ctx.source.T, ctx.F, ctx.target, ctx.det_floor, ball)) return RegionOutcome::kAlreadyGood;
   std::vector<double> x(3 * g.num_free);
   for (int i = 0; i < g.num_free; ++i)
     for (int k = 0; k < 3; ++k) x[3 * i + k] = ball(g.vertex[i], k);
   const std::vector<double> before = x;
   UntangleOptions options;
   options.theta = ctx.options.theta;
-  options.delta = ctx.options.delta;
   options.time_limit_seconds = seconds_left;
   untangle(g, x, options);
   auto write = [&](const std::vector<double>& p) {
@@ -102,7 +102,7 @@ RegionOutcome repair_region(const RepairContext& ctx, const RingRegion& region, 
       for (int k = 0; k < 3; ++k) ball(g.vertex[i], k) = p[3 * i + k];
   };
   write(x);
-  if (!region_certified(g, ctx.source.T, ctx.F, ctx.target, ctx.options.delta, ball)) {
+  if (!region_certified(g, ctx.source.T, ctx.F, ctx.target, ctx.det_floor, ball)) {
     write(before);
     return RegionOutcome::kFailed;
   }
@@ -123,7 +123,7 @@ DistributionStats flagged_log_volume_stats(const TetMesh& source, const RowMatri
 
 // The exact verdict on ball, and what is left.
 void final_verdict(const RepairContext& ctx, const RowMatrixX3d& ball, FlipRepairReport& report) {
-  const std::vector<int> bad = bad_tets(ctx.source.T, ball, ctx.target, ctx.options.delta);
+  const std::vector<int> bad = bad_tets(ctx.source.T, ball, ctx.target, ctx.det_floor);
   const std::vector<int> inverted = inverted_tets(ctx.source.T, ball);
   report.remaining_faces = folded_faces(ctx.F, ball);
   report.bad_after = static_cast<int>(bad.size());
@@ -147,12 +147,13 @@ FlipRepairReport repair_flips(const TetMesh& source, RowMatrixX3d& ball, const s
     throw std::invalid_argument("repair_flips: the ball image has " + std::to_string(ball.rows()) +
                                 " rows, the source mesh " + std::to_string(nv) + " vertices");
   if (!(options.delta >= 0)) throw std::invalid_argument("repair_flips: delta must be >= 0");
-  RepairContext ctx{source, options, target_volumes(source), 0, sphere_flags(nv, boundary_vertices),
+  RepairContext ctx{source, options, target_volumes(source), 0, sphere_flags(nv, boundary_vertices), {},
                     boundary_faces(source.T), {}, {}, {}};
+  ctx.det_floor = det_floors(source.T, ctx.on_sphere, options.delta);
   ctx.reference_scale = std::cbrt((4.0 * std::numbers::pi / 3.0) / total_volume(source));
 
   FlipRepairReport report;
-  const std::vector<int> bad = bad_tets(source.T, ball, ctx.target, options.delta);
+  const std::vector<int> bad = bad_tets(source.T, ball, ctx.target, ctx.det_floor);
   const std::vector<int> folded = folded_faces(ctx.F, ball);
   report.bad_before = static_cast<int>(bad.size());
   report.folded_before = static_cast<int>(folded.size());

@@ -122,7 +122,7 @@ std::vector<SeededRegion> merged_regions(const VertexGraph& graph, const std::ve
 }
 
 RegionGeometry region_geometry(const TetMesh& source, double reference_scale, const Eigen::VectorXd& target_volume,
-                               const RowMatrixX3d& ball, const std::vector<char>& on_sphere, const RingRegion& region,
+                               const Eigen::VectorXd& det_floor, const RowMatrixX3d& ball, const std::vector<char>& on_sphere, const RingRegion& region,
                                const VertexTets& incidence, const RowMatrixX3i& F, const VertexTets& face_incidence) {
   RegionGeometry g;
   g.num_free = static_cast<int>(region.free.size());
@@ -140,6 +140,7 @@ RegionGeometry region_geometry(const TetMesh& source, double reference_scale, co
     g.tets.push_back(local);
     g.jacobian_operator.push_back(jacobian_operator(source, t, reference_scale));
     g.target_volume.push_back(target_volume[t]);
+    g.det_floor.push_back(det_floor[t]);
     total_target += target_volume[t];
   }
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
@@ -48,30 +49,45 @@ ceres::GradientProblemSolver::Options lbfgs_options(const UntangleOptions& optio
   o.max_num_iterations = options.max_lbfgs_iterations;
   o.max_solver_time_in_seconds = seconds_left;
   o.logging_type = ceres::SILENT;
+  if (getenv("DBG_TOL")) { o.function_tolerance = 1e-12; o.parameter_tolerance = 1e-14; o.gradient_tolerance = 1e-14; }
   return o;
 }
 
 // ε of the barrier phase: E_0 is +∞ (a failed evaluation) unless every det is positive.
 constexpr double kBarrierEps = 0;
 
-// The regularization of Garanzha et al.'s listing: ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²).
-double regularization(const UntanglingEnergy::MinDet& m) {
-  const double d = std::min(std::min(m.tet, m.face), 0.0);
-  return std::sqrt(1e-12 + 0.04 * d * d);
+// ε of the first solve, as in Garanzha et al.'s 3D code: det J is relative to the target
+// volume, so ε = 1 is the scale of a good tet. (Their 2D listing's ε = 0.2 |min(D_min, 0)| is
+// tiny when the worst det is barely negative, e.g. a tet inscribed in the sphere, and then
+// L-BFGS stalls on the stiff energy: lion_vase_L kept 2 inverted tets that way.)
+constexpr double kInitialEps = 1;
+
+// Garanzha et al.'s continuation rule after a solve that left the region bad: with the energy
+// decrease σ = max(1 - E/E_prev, 0.1) and μ = (1 - σ) χ(D_min, ε), ε ← 2 sqrt(μ (μ - D_min)) if
+// D_min < μ, else 10⁻¹⁰. D_min: the smallest det over tets and triangles.
+double garanzha_eps(double eps, double e_before, double e_after, double d_min) {
+  const double sigma = std::max(1 - e_after / e_before, 0.1);
+  const double mu = (1 - sigma) * chi(d_min, eps);
+  return d_min < mu ? 2 * std::sqrt(mu * (mu - d_min)) : 1e-10;
 }
 
-}  // namespace
+// The faster schedule: the smaller of Garanzha's rule and their 2D listing's
+// ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²), which drops ε as soon as the worst det nears 0.
+double fast_eps(double eps, double e_before, double e_after, double d_min) {
+  const double d = std::min(d_min, 0.0);
+  return std::min(garanzha_eps(eps, e_before, e_after, d_min), std::sqrt(1e-12 + 0.04 * d * d));
+}
 
-UntangleResult untangle(const RegionGeometry& region, std::vector<double>& x, const UntangleOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  auto seconds_left = [&] {
-    return options.time_limit_seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  project_on_sphere(region, x);
+using EpsRule = double (*)(double eps, double e_before, double e_after, double d_min);
+
+// Solves from x with ε = kInitialEps, then rule after each solve that left the region bad, then
+// ε = 0 once it is good; at most max_outer solves. The time limit is the caller's deadline.
+UntangleResult run_schedule(const RegionGeometry& region, std::vector<double>& x, const UntangleOptions& options,
+                            EpsRule rule, int max_outer, const std::function<double()>& seconds_left) {
   UntangleResult result;
-  result.eps = regularization(UntanglingEnergy(region, options.theta, 1).min_det(x.data()));
-  std::vector<double> last_good;  // the latest good state: a barrier solve may end below delta
-  for (; result.outer_iterations < options.max_outer_iterations && seconds_left() > 0; ++result.outer_iterations) {
+  result.eps = kInitialEps;
+  std::vector<double> last_good;  // the latest good state: a barrier solve may end below a det floor
+  for (; result.outer_iterations < max_outer && seconds_left() > 0; ++result.outer_iterations) {
     const UntanglingEnergy energy(region, options.theta, result.eps);
     const double e_before = energy.evaluate(x.data(), nullptr);
     const ceres::GradientProblem problem(new CeresUntanglingEnergy(energy), new BallRegionManifold(region.on_sphere));
@@ -84,19 +100,37 @@ UntangleResult untangle(const RegionGeometry& region, std::vector<double>& x, co
     result.min_tet_det = m.tet;
     result.min_face_det = m.face;
     const bool barrier_solve = result.eps <= kBarrierEps;
-    result.good = m.tet > options.delta && m.face > 0 && interior_in_ball(region, x);
+    result.good = m.margin > 0 && m.face > 0 && interior_in_ball(region, x);
     if (result.good) last_good = x;
     if (result.good && barrier_solve && e_before - e_after <= options.energy_tolerance * e_after) {
       ++result.outer_iterations;
       break;
     }
-    result.eps = result.good ? kBarrierEps : regularization(m);
+    result.eps = result.good ? kBarrierEps : rule(result.eps, e_before, e_after, std::min(m.tet, m.face));
   }
   if (!result.good && !last_good.empty()) {
     x = std::move(last_good);
     const UntanglingEnergy::MinDet m = UntanglingEnergy(region, options.theta, 0).min_det(x.data());
     result = {true, result.outer_iterations, result.lbfgs_iterations, m.tet, m.face, kBarrierEps};
   }
+  return result;
+}
+
+}  // namespace
+
+UntangleResult untangle(const RegionGeometry& region, std::vector<double>& x, const UntangleOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::function<double()> seconds_left = [&] {
+    return options.time_limit_seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  project_on_sphere(region, x);
+  const std::vector<double> initial = x;
+  const UntangleResult fast = run_schedule(region, x, options, fast_eps, options.fast_outer_iterations, seconds_left);
+  if (fast.good) return fast;
+  x = initial;
+  UntangleResult result = run_schedule(region, x, options, garanzha_eps, options.max_outer_iterations, seconds_left);
+  result.outer_iterations += fast.outer_iterations;
+  result.lbfgs_iterations += fast.lbfgs_iterations;
   return result;
 }
 

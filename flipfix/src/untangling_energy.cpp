@@ -80,11 +80,14 @@ double UntanglingEnergy::evaluate(const double* x, double* gradient) const {
 }
 
 UntanglingEnergy::MinDet UntanglingEnergy::min_det(const double* x) const {
-  MinDet m{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  MinDet m{kInf, kInf, kInf};
   for (size_t t = 0; t < region_.tets.size(); ++t) {
     Eigen::Matrix<double, 3, 4> X;
     for (int i = 0; i < 4; ++i) X.col(i) = position(x, region_.tets[t][i]);
-    m.tet = std::min(m.tet, (X * region_.jacobian_operator[t]).determinant());
+    const double det = (X * region_.jacobian_operator[t]).determinant();
+    m.tet = std::min(m.tet, det);
+    m.margin = std::min(m.margin, det - region_.det_floor[t]);
   }
   for (const auto& face : region_.faces)
     m.face = std::min(m.face, position(x, face[0]).dot(position(x, face[1]).cross(position(x, face[2]))) /

@@ -18,10 +18,17 @@ namespace ballmap {
 // Throws std::invalid_argument naming the first source tet of non-positive volume.
 Eigen::VectorXd target_volumes(const TetMesh& source);
 
-// Tets whose image is bad: signed volume <= delta * target (floating point, a threshold).
-// T #T by 4, ball #V by 3 image, target #T. Sorted tet indices.
+// The smallest acceptable det J (image volume / target volume) of every tet: delta, except 0
+// for a tet whose four vertices are all on the sphere (on_sphere: #V flags). Such a tet is
+// inscribed in the unit sphere: with edges of length h its volume is O(h⁴), not O(h³) (two of
+// its faces on the sphere are a crease of height O(h²)), so det J > delta can be infeasible;
+// it only has to be positively oriented. #T vector.
+Eigen::VectorXd det_floors(const RowMatrixX4i& T, const std::vector<char>& on_sphere, double delta);
+
+// Tets whose image is bad: signed volume <= floor * target (floating point, a threshold).
+// T #T by 4, ball #V by 3 image, target and floor #T (det_floors). Sorted tet indices.
 std::vector<int> bad_tets(const RowMatrixX4i& T, const RowMatrixX3d& ball, const Eigen::VectorXd& target,
-                          double delta);
+                          const Eigen::VectorXd& floor);
 
 // The exact verdicts, inverted_tets() and folded_faces(), are in core/orientation.h.
 

@@ -11,7 +11,8 @@
 namespace ballmap {
 
 struct FlipRepairOptions {
-  double delta = 1e-3;            // bad tet: signed volume <= delta * target volume
+  double delta = 1e-3;            // bad tet: signed volume <= delta * target volume (0 for a tet
+                                  // with all four vertices on the sphere: det_floors() in detection.h)
   int initial_rings = 2;          // first region: the k-ring around a cluster, k = initial_rings
   int max_rings = 6;              // grown one ring at a time up to this
   int max_merge_rounds = 3;       // then rings doubled (max_rings 2^r) with merged clusters, r = 1..
@@ -22,7 +23,7 @@ struct FlipRepairOptions {
 struct FlipRepairReport {
   int inverted_before = 0, inverted_after = 0;  // tets with orient3d <= 0 (exact)
   int folded_before = 0, folded_after = 0;      // boundary triangles with orient3d(0, a, b, c) <= 0 (exact)
-  int bad_before = 0, bad_after = 0;            // tets with signed volume <= delta * target
+  int bad_before = 0, bad_after = 0;            // tets with signed volume <= det floor * target
   int outside_ball_after = 0;                   // vertices with |x| > 1, boundary ones farther than 1e-12 from it
   int clusters = 0;                             // initial defect clusters
   int regions_solved = 0;                       // regions whose repair was accepted

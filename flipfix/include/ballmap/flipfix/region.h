@@ -46,6 +46,7 @@ struct RegionGeometry {
   std::vector<int> tet_index;                    // their mesh tet indices, increasing
   std::vector<Eigen::Matrix<double, 4, 3>> jacobian_operator;  // J = [x0 x1 x2 x3] * G (3x4 * 4x3)
   std::vector<double> target_volume;             // per region tet
+  std::vector<double> det_floor;                 // per region tet: good when det J > det_floor (det_floors())
   std::vector<std::array<int, 3>> faces;         // local vertices of the boundary triangles with a free vertex
   std::vector<int> face_index;                   // their rows of F, increasing
   double face_det_scale = 1;  // target of det(a, b, c): its mean |det| over the region's triangles in the input
@@ -54,10 +55,11 @@ struct RegionGeometry {
 
 // Builds the local problem of region. source: the normalized source mesh (its tets give the
 // reference shapes, scaled by reference_scale so that their volumes are target_volume);
+// det_floor: #T (det_floors() in detection.h);
 // ball: the current image; on_sphere: #V flags; incidence: vertex_tets of source.T;
 // F: the boundary triangles; face_incidence: the triangles of each vertex (vertex_faces in core/topology.h).
 RegionGeometry region_geometry(const TetMesh& source, double reference_scale, const Eigen::VectorXd& target_volume,
-                               const RowMatrixX3d& ball, const std::vector<char>& on_sphere, const RingRegion& region,
+                               const Eigen::VectorXd& det_floor, const RowMatrixX3d& ball, const std::vector<char>& on_sphere, const RingRegion& region,
                                const VertexTets& incidence, const RowMatrixX3i& F, const VertexTets& face_incidence);
 
 }  // namespace ballmap

@@ -29,9 +29,10 @@ class UntanglingEnergy {
   // E_ε(x); with gradient non-null also dE/dx (3 num_free, overwritten).
   double evaluate(const double* x, double* gradient) const;
 
-  // Smallest det J over the region's tets and smallest d over its triangles (+inf if none).
+  // Smallest det J over the region's tets, smallest det J - det_floor (the margin to a good
+  // tet) and smallest d over its triangles (+inf if none).
   struct MinDet {
-    double tet, face;
+    double tet, margin, face;
   };
   MinDet min_det(const double* x) const;
 
