@@ -141,19 +141,19 @@ void make_empty(BallCell& cell) {
 
 // The diagram of heights h into d. Returns false as soon as some cell's volume is below `floor`
 // (for a trial step: ε₀, which rejects it), leaving the remaining cells uncomputed; with floor > 0
-// a hidden point (an empty cell) rejects the step before any cell is computed. Every cell is
-// computed into its own slot, so the result does not depend on the threads (nor does the verdict:
-// whichever cell is found first, some cell is below the floor).
+// a hidden point (an empty cell) rejects the step before any cell is computed, as soon as the
+// triangulation meets it. Every cell is computed into its own slot, so the result does not depend
+// on the threads (nor does the verdict: whichever cell is found first, some cell is below the floor).
 bool evaluate(const RowMatrixX3d& P, const VectorXd& h, double floor, Diagram& d, Work& work) {
   ++work.evaluations;
   const Clock::time_point start = Clock::now();
   d.heights = h;
-  work.power.compute(P, power_weights(P, h));
-  work.reused_triangulations += work.power.reused();
-  const detail::PowerAdjacency& adjacency = work.power.adjacency();
+  const bool complete = work.power.compute(P, power_weights(P, h), floor > 0);
   const Clock::time_point triangulated = Clock::now();
   work.triangulation_seconds += std::chrono::duration<double>(triangulated - start).count();
-  if (floor > 0 && adjacency.hidden_count > 0) return false;
+  if (!complete) return false;
+  work.reused_triangulations += work.power.reused();
+  const detail::PowerAdjacency& adjacency = work.power.adjacency();
 
   const int n = static_cast<int>(P.rows());
   d.cells.resize(n);

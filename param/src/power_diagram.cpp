@@ -9,7 +9,10 @@
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Regular_triangulation_cell_base_3.h>
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Spatial_sort_traits_adapter_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/property_map.h>
+#include <CGAL/spatial_sort.h>
 
 namespace ballmap::detail {
 
@@ -26,12 +29,32 @@ using Tds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase>;
 using RegularTriangulation = CGAL::Regular_triangulation_3<Kernel, Tds>;
 using WeightedPoint = Kernel::Weighted_point_3;
 
-RegularTriangulation regular_triangulation(const RowMatrixX3d& P, const Eigen::VectorXd& weights) {
-  std::vector<std::pair<WeightedPoint, int>> sites;
-  sites.reserve(P.rows());
-  for (int u = 0; u < P.rows(); ++u)
-    sites.emplace_back(WeightedPoint(Kernel::Point_3(P(u, 0), P(u, 1), P(u, 2)), weights[u]), u);
-  return RegularTriangulation(sites.begin(), sites.end());
+// Inserts the sites in CGAL's spatial order (as its range constructor does) into an empty rt. With
+// stop_at_hidden, stops at the first hidden site (a site that is no vertex on insertion, or that
+// a later site removes) and returns false.
+bool insert_sites(RegularTriangulation& rt, const RowMatrixX3d& P, const Eigen::VectorXd& weights,
+                  bool stop_at_hidden) {
+  const std::size_t n = static_cast<std::size_t>(P.rows());
+  std::vector<Kernel::Point_3> points;
+  points.reserve(n);
+  for (std::size_t u = 0; u < n; ++u) points.emplace_back(P(u, 0), P(u, 1), P(u, 2));
+  std::vector<std::size_t> order(n);
+  for (std::size_t u = 0; u < n; ++u) order[u] = u;
+  const auto position = CGAL::make_property_map(points);
+  CGAL::spatial_sort(order.begin(), order.end(),
+                     CGAL::Spatial_sort_traits_adapter_3<Kernel, decltype(position)>(position));
+  RegularTriangulation::Cell_handle hint;
+  std::size_t inserted = 0;
+  for (std::size_t u : order) {
+    const RegularTriangulation::Vertex_handle v = rt.insert(WeightedPoint(points[u], weights[u]), hint);
+    ++inserted;
+    if (v != RegularTriangulation::Vertex_handle()) {
+      v->info() = static_cast<int>(u);
+      hint = v->cell();
+    }
+    if (stop_at_hidden && rt.number_of_vertices() < inserted) return false;
+  }
+  return true;
 }
 
 // Gives the vertices their new weights and tells whether the triangulation is still regular: in
@@ -83,11 +106,16 @@ PowerDiagram::PowerDiagram(PowerDiagram&&) noexcept = default;
 PowerDiagram& PowerDiagram::operator=(PowerDiagram&&) noexcept = default;
 PowerDiagram::~PowerDiagram() = default;
 
-void PowerDiagram::compute(const RowMatrixX3d& P, const Eigen::VectorXd& weights) {
+bool PowerDiagram::compute(const RowMatrixX3d& P, const Eigen::VectorXd& weights, bool stop_at_hidden) {
   reused_ = triangulation_ && reweight_if_still_regular(triangulation_->rt, weights);
-  if (reused_) return;
-  triangulation_ = std::make_unique<Triangulation>(Triangulation{regular_triangulation(P, weights)});
+  if (reused_) return true;
+  triangulation_ = std::make_unique<Triangulation>();
+  if (!insert_sites(triangulation_->rt, P, weights, stop_at_hidden)) {
+    triangulation_.reset();
+    return false;
+  }
   read_adjacency(triangulation_->rt, static_cast<int>(P.rows()), adjacency_);
+  return true;
 }
 
 }  // namespace ballmap::detail

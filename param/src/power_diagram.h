@@ -36,8 +36,10 @@ class PowerDiagram {
   // previous call if any). The previous triangulation is kept when it is still the regular one:
   // all points are its vertices and every interior facet is strictly locally regular for the new
   // weights (which characterizes the regular triangulation; a tie rebuilds). Otherwise it is
-  // rebuilt at once (CGAL spatial sort). Either way the adjacency is the same.
-  void compute(const RowMatrixX3d& P, const Eigen::VectorXd& weights);
+  // rebuilt at once (CGAL spatial sort). Either way the adjacency is the same. With
+  // stop_at_hidden, a rebuild stops at the first hidden site and returns false, leaving no
+  // diagram (the next call rebuilds); otherwise it returns true.
+  bool compute(const RowMatrixX3d& P, const Eigen::VectorXd& weights, bool stop_at_hidden = false);
 
   const PowerAdjacency& adjacency() const { return adjacency_; }
   bool reused() const { return reused_; }  // whether the last compute kept the triangulation
