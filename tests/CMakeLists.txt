@@ -19,6 +19,10 @@ endfunction()
 function(ballmap_core_test name)
   ballmap_gtest(${name} ballmap_core ${ARGN})
 endfunction()
+# ballmap_fit_test(NAME SOURCES...): one that needs fit/ only.
+function(ballmap_fit_test name)
+  ballmap_gtest(${name} ballmap_fit ${ARGN})
+endfunction()
 
 ballmap_core_test(test_geometry test_geometry.cpp)
 ballmap_core_test(test_boundary test_boundary.cpp)
@@ -35,6 +39,10 @@ ballmap_test(test_volume_param test_volume_param.cpp)
 ballmap_test(test_flipfix test_flipfix.cpp)
 target_link_libraries(test_volume_param PRIVATE TBB::tbb)
 ballmap_test(test_svg_histogram_morph test_svg_histogram_morph.cpp)
+
+# B-spline volumes (fit/).
+ballmap_fit_test(test_bspline_basis test_bspline_basis.cpp)
+ballmap_fit_test(test_bspline_volume test_bspline_volume.cpp)
 
 # VTK legacy and XML formats; zlib builds compressed .vtu test files.
 ballmap_test(test_io_vtk test_io_vtk.cpp)

@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# fit/: B-spline machinery (basis, tensor-product volumes, multipatch topology), the cubed-sphere
+# layouts of the unit ball, and G+Smo XML input/output.
+add_library(ballmap_fit STATIC
+  src/bspline_basis.cpp
+  src/tensor_volume.cpp
+)
+target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen)
