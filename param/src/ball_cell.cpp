@@ -133,12 +133,13 @@ double line_offset(const Plane& p, const Plane& q) {
   return ((q.d - sigma * p.d) + sigma * p.d * w.squaredNorm() / 2) / len;
 }
 
-// The integrals over G = face ∩ B of a face on plane p (in p's disk, of radius r = √(1 - d²)).
+// The integrals over G = face ∩ B of a face on plane p (in p's disk, of radius r = √(1 - d²));
+// for a cell inside the ball, G is the face, and no solid angle is needed.
 // The face's vertices go to plane coordinates centred at the foot point d u; each edge's line
 // offset comes from the plane it shares with the neighbouring face, accurate also when the line
 // passes within rounding of the foot point.
 DiskIntegrals facet_integrals(const Plane& p, std::span<const Plane> planes, const ConvexPolyhedron& cell,
-                              const ConvexPolyhedron::Face& face, Workspace& ws) {
+                              const ConvexPolyhedron::Face& face, bool inside, Workspace& ws) {
   Vector3d e1, e2;
   detail::plane_frame(p.u, e1, e2);
   const Vector3d foot = p.d * p.u;
@@ -151,6 +152,7 @@ DiskIntegrals facet_integrals(const Plane& p, std::span<const Plane> planes, con
     const int q = cell.edge_plane(loop[i], loop[i + 1 == face.size ? 0 : i + 1], face.plane);
     ws.offset.push_back(q >= 0 ? line_offset(p, planes[q]) : std::numeric_limits<double>::quiet_NaN());
   }
+  if (inside) return detail::polygon_integrals(ws.polygon, ws.offset);
   return detail::clipped_disk_integrals(ws.polygon, ws.offset, std::sqrt((1 - p.d) * (1 + p.d)), std::abs(p.d));
 }
 
@@ -187,15 +189,18 @@ void ball_cell(std::span<const HalfSpace> halfspaces, BallCell& cell) {
   const int m = static_cast<int>(ws.input.size());
   if (!clip_cell(ws)) return;
 
+  // A cell whose vertices are all inside the ball (most cells of a fine diagram) is K itself:
+  // no spherical face, no solid angles.
+  const bool inside = ws.cell.inside_unit_ball();
   double planar_flux = 0;  // Σ d_i A_i
-  double sphere_area = !origin_inside ? 0 : origin_on_plane ? tangent_cone_solid_angle(ws) : 4 * kPi;
+  double sphere_area = inside || !origin_inside ? 0 : origin_on_plane ? tangent_cone_solid_angle(ws) : 4 * kPi;
   Vector3d moment = Vector3d::Zero();
   for (const ConvexPolyhedron::Face& face : ws.cell.faces()) {
     if (face.plane >= m) continue;
     const Plane& p = ws.planes[face.plane];
-    const DiskIntegrals g = facet_integrals(p, ws.planes, ws.cell, face, ws);
+    const DiskIntegrals g = facet_integrals(p, ws.planes, ws.cell, face, inside, ws);
     planar_flux += p.d * g.area;
-    if (p.d != 0) sphere_area -= std::copysign(g.solid_angle, p.d);
+    if (p.d != 0 && !inside) sphere_area -= std::copysign(g.solid_angle, p.d);
     moment += p.u * ((g.polar_moment - (1 - p.d) * (1 + p.d) * g.area) / 2);
     cell.sphere_moment -= p.u * g.area;
     if (g.area > 0) cell.facets.push_back({halfspaces[ws.input[face.plane]].id, g.area});

@@ -55,11 +55,14 @@ struct FanSums {
   double twice_area = 0, twelve_polar = 0, triangle_solid = 0, arc_angle = 0;
 
   // c = p×q = (signed distance of the line from the origin) × |q - p|.
-  void add_segment(const Vector2d& p, const Vector2d& q, double offset, double h) {
+  double add_fan(const Vector2d& p, const Vector2d& q, double offset) {
     const double c = std::isnan(offset) ? cross(p, q) : offset * (q - p).norm();
     twice_area += c;
     twelve_polar += c * (p.squaredNorm() + q.squaredNorm() + p.dot(q));
-    triangle_solid += triangle_solid_angle(p, q, c, h);
+    return c;
+  }
+  void add_segment(const Vector2d& p, const Vector2d& q, double offset, double h) {
+    triangle_solid += triangle_solid_angle(p, q, add_fan(p, q, offset), h);
   }
   void add_arc(const Vector2d& p, const Vector2d& q) { arc_angle += std::atan2(cross(p, q), p.dot(q)); }
 };
@@ -74,6 +77,16 @@ double polygon_solid_angle(std::span<const Vector2d> polygon, double h) {
     omega += triangle_solid_angle(p, q, cross(p, q), h);
   }
   return omega;
+}
+
+DiskIntegrals polygon_integrals(std::span<const Vector2d> polygon, std::span<const double> edge_offset) {
+  FanSums sums;
+  for (std::size_t k = 0; k < polygon.size(); ++k)
+    sums.add_fan(polygon[k], polygon[k + 1 == polygon.size() ? 0 : k + 1], edge_offset[k]);
+  DiskIntegrals g;
+  g.area = sums.twice_area / 2;
+  g.polar_moment = sums.twelve_polar / 12;
+  return g;
 }
 
 DiskIntegrals clipped_disk_integrals(std::span<const Vector2d> polygon, std::span<const double> edge_offset,

@@ -27,6 +27,10 @@ struct DiskIntegrals {
 DiskIntegrals clipped_disk_integrals(std::span<const Eigen::Vector2d> polygon, std::span<const double> edge_offset,
                                      double r, double h);
 
+// Area and polar moment of a polygon inside the disk (G = the polygon; solid_angle is left 0, for a
+// cell that misses the sphere needs none), edge_offset as above.
+DiskIntegrals polygon_integrals(std::span<const Eigen::Vector2d> polygon, std::span<const double> edge_offset);
+
 // Solid angle of a convex polygon (counter-clockwise, in coordinates centred at the foot point)
 // lying in a plane at distance h > 0 from the viewpoint.
 double polygon_solid_angle(std::span<const Eigen::Vector2d> polygon, double h);

@@ -103,6 +103,12 @@ int ConvexPolyhedron::edge_plane(int a, int b, int f) const {
   return -1;
 }
 
+bool ConvexPolyhedron::inside_unit_ball() const {
+  for (int v : live_)
+    if (!(vertex_[v].x.squaredNorm() < 1)) return false;
+  return true;
+}
+
 void ConvexPolyhedron::add_to_cap(int v) {
   if (in_cap_[v]) return;
   in_cap_[v] = 1;

@@ -44,6 +44,8 @@ class ConvexPolyhedron {
   const Eigen::Vector3d& position(int v) const { return vertex_[v].x; }
   // A plane other than `f` through both vertices a and b (so containing the edge ab), or -1.
   int edge_plane(int a, int b, int f) const;
+  // Whether every vertex is strictly inside the unit ball (then so is the polyhedron).
+  bool inside_unit_ball() const;
 
  private:
   struct Vertex {
