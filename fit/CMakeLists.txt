@@ -4,6 +4,7 @@
 add_library(ballmap_fit STATIC
   src/bspline_basis.cpp
   src/tensor_volume.cpp
+  src/multipatch.cpp
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen)
