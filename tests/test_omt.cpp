@@ -184,6 +184,30 @@ TEST(Omt, DampingOnAHardCase) {
   EXPECT_GT(r.evaluations, r.iterations + 1);  // rejected trial steps
 }
 
+// A cluster squeezed 100 times tighter, as a harmonic map squeezes a thin part of the solid: the
+// first admissible step is tiny. Every step is a power of two; the step search finds the first one
+// by galloping and bisection on the exponent, in a few diagrams per halving of the distance rather
+// than one diagram per halving of the step.
+TEST(Omt, TinyFirstStepFoundByBisection) {
+  std::mt19937_64 rng(11);
+  RowMatrixX3d P(300, 3);
+  P.topRows(100) = points_in_ball(100, 3e-4, Vector3d(0.6, 0.2, 0), rng);
+  P.bottomRows(200) = points_in_ball(200, 1, Vector3d::Zero(), rng);
+  VectorXd A(300);
+  A.head(100) = random_masses(100, 1, 10, rng);
+  A.tail(200) = random_masses(200, 0.001, 0.01, rng);
+  const OmtResult r = solve_checked(P, A);
+  expect_solution(r, A, 1e-6);
+  ASSERT_GE(r.history.size(), 2u);
+  const double first = r.history[1].step;
+  EXPECT_LT(first, 0x1p-8);
+  for (std::size_t k = 1; k < r.history.size(); ++k) EXPECT_EQ(std::exp2(std::round(std::log2(r.history[k].step))), r.history[k].step);
+  // Halving from 1 would take -log2(first) + 1 diagrams for the first step alone.
+  const int first_exponent = static_cast<int>(-std::log2(first));
+  EXPECT_LT(r.evaluations, 2 * r.iterations + 2 * static_cast<int>(std::log2(first_exponent)) + 4);
+  EXPECT_LT(r.evaluations - r.iterations, first_exponent);
+}
+
 // Start heights under which the central site is hidden (no vertex of the regular triangulation):
 // its cell is empty, so the solver starts from the Voronoi diagram instead and converges.
 TEST(Omt, HiddenPointAtTheStart) {
