@@ -5,6 +5,10 @@ add_library(ballmap_fit STATIC
   src/bspline_basis.cpp
   src/tensor_volume.cpp
   src/multipatch.cpp
+  src/gauss_legendre.cpp
+  src/interpolate.cpp
+  src/jacobian_stats.cpp
+  src/cubed_sphere.cpp
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen)
+target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen PRIVATE ballmap_core)  # core: UnionFind

@@ -44,6 +44,7 @@ ballmap_test(test_svg_histogram_morph test_svg_histogram_morph.cpp)
 ballmap_fit_test(test_bspline_basis test_bspline_basis.cpp)
 ballmap_fit_test(test_bspline_volume test_bspline_volume.cpp)
 ballmap_fit_test(test_bspline_multipatch test_bspline_multipatch.cpp)
+ballmap_fit_test(test_cubed_sphere test_cubed_sphere.cpp)
 
 # VTK legacy and XML formats; zlib builds compressed .vtu test files.
 ballmap_test(test_io_vtk test_io_vtk.cpp)
