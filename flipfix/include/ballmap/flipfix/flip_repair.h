@@ -16,7 +16,11 @@ struct FlipRepairOptions {
   int initial_rings = 2;          // first region: the k-ring around a cluster, k = initial_rings
   int max_rings = 6;              // grown one ring at a time up to this
   int max_merge_rounds = 3;       // then rings doubled (max_rings 2^r) with merged clusters, r = 1..
-  double theta = 0.5;             // energy: volume term weight (1 - theta: shape term)
+  double theta = 0.8;             // energy: volume term weight (1 - theta: shape term). 0.8, not
+                                  // Garanzha et al.'s 0.5: the repaired regions then end with less
+                                  // volume distortion than before (p95 |log ratio| 0.87-0.99x of the
+                                  // unrepaired map on the L models; 0.5 gave 1.01-1.58x, 0.9 failed
+                                  // fandisk_L within the time limit)
   double time_limit_seconds = 60;  // for the whole repair; what is left when it runs out is reported
 };
 

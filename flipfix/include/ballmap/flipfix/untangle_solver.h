@@ -10,7 +10,7 @@
 namespace ballmap {
 
 struct UntangleOptions {
-  double theta = 0.5;              // weight of the volume term (1 - theta: the shape term)
+  double theta = 0.8;              // weight of the volume term (1 - theta: the shape term)
   int fast_outer_iterations = 40;  // inner solves (ε steps) of the fast schedule
   int max_outer_iterations = 300;  // inner solves of Garanzha et al.'s schedule, tried if the fast one fails
   int max_lbfgs_iterations = 300;  // L-BFGS iterations per inner solve
