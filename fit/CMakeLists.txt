@@ -9,6 +9,9 @@ add_library(ballmap_fit STATIC
   src/interpolate.cpp
   src/jacobian_stats.cpp
   src/cubed_sphere.cpp
+  src/gismo_xml.cpp
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen PRIVATE ballmap_core)  # core: UnionFind
+# core: UnionFind, and InputError for bad input files; libxml2 parses G+Smo XML.
+find_package(LibXml2 REQUIRED)
+target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen ballmap_core PRIVATE LibXml2::LibXml2)
