@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # fit/: B-spline machinery (basis, tensor-product volumes, multipatch topology), the cubed-sphere
-# layouts of the unit ball, and G+Smo XML input/output.
+# layouts of the unit ball, quadrature and det J statistics; G+Smo XML input/output is in io/.
 add_library(ballmap_fit STATIC
   src/bspline_basis.cpp
   src/tensor_volume.cpp
@@ -9,9 +9,7 @@ add_library(ballmap_fit STATIC
   src/interpolate.cpp
   src/jacobian_stats.cpp
   src/cubed_sphere.cpp
-  src/gismo_xml.cpp
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# core: UnionFind, and InputError for bad input files; libxml2 parses G+Smo XML.
-find_package(LibXml2 REQUIRED)
-target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen ballmap_core PRIVATE LibXml2::LibXml2)
+# core: UnionFind. fit/ must not depend on io/ (io/ links fit/ for the G+Smo XML format).
+target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen ballmap_core)

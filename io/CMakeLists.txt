@@ -17,9 +17,12 @@ add_library(ballmap_io STATIC
   src/base64.cpp
   src/xml_scan.cpp
   src/vtk_common.cpp
+  # G+Smo XML (multipatch B-spline volumes of fit/), on the same XML scanner
+  src/gismo_xml.cpp
   # Mesh_3 (CGAL-heavy: keep to these translation units)
   src/surface_mesher.cpp
   src/implicit_mesher.cpp
 )
 target_include_directories(ballmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ballmap_io PUBLIC ballmap_core PRIVATE CGAL::CGAL OpenMeshCore ZLIB::ZLIB TBB::tbb)
+# fit: the Multipatch type gismo_xml.h reads and writes (fit/ does not link io/, so no cycle).
+target_link_libraries(ballmap_io PUBLIC ballmap_core ballmap_fit PRIVATE CGAL::CGAL OpenMeshCore ZLIB::ZLIB TBB::tbb)

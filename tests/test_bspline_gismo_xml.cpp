@@ -9,7 +9,7 @@
 
 #include "ballmap/core/error.h"
 #include "ballmap/fit/cubed_sphere.h"
-#include "ballmap/fit/gismo_xml.h"
+#include "ballmap/io/gismo_xml.h"
 
 using namespace ballmap;
 
@@ -127,6 +127,9 @@ TEST(GismoXml, RejectsMalformedFiles) {
   expect_fault("coefs.xml", two_cubes("0 0 0 1 0 0"), "Geometry 3: 6 coefficients, the basis needs 3 x 8");
   expect_fault("nan.xml", two_cubes("0 0 0 1 0 x 0 1 0 1 1 0 0 0 1 1 0 1 0 1 1 1 1 1"), "'x' is not a number");
   const std::string cube = "0 0 0 1 0 0 0 1 0 1 1 0 0 0 1 1 0 1 0 1 1 1 1 1";
+  // The scanner keeps the first text run only: numbers after a comment must not be lost silently.
+  expect_fault("comment.xml", two_cubes("0 0 0 1 0 0 0 1 0 1 1 0 <!-- c --> 0 0 1 1 0 1 0 1 1 1 1 1"),
+               "Geometry 3: coefs: markup inside the numbers");
   expect_fault("interface_id.xml", two_cubes(cube, "3 2 7 1 0 1 2 0 1 1"), "interface 1 names patch id 7");
   expect_fault("interface_short.xml", two_cubes(cube, "3 2 4 1 0 1 2"), "groups of 10");
   expect_fault("interface_side.xml", two_cubes(cube, "3 9 4 1 0 1 2 0 1 1"), "side 9 is not 1..6");

@@ -379,7 +379,7 @@ std::vector<DataArray> VtuReader::data_arrays(const XmlElement* section, int64_t
 }
 
 MeshFile VtuReader::read() {
-  doc_ = parse_vtk_xml(path_, file_.contents());
+  doc_ = parse_xml(path_, file_.contents());
   const XmlElement& root = doc_.root;
   if (root.name != "VTKFile") fail(root, "is the root element, not <VTKFile>: not a VTK XML file");
   const std::string* type = root.attribute("type");

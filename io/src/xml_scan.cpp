@@ -243,7 +243,7 @@ const XmlElement* XmlElement::child(std::string_view child_name) const {
   return nullptr;
 }
 
-XmlDocument parse_vtk_xml(const std::string& path, std::string_view contents) {
+XmlDocument parse_xml(const std::string& path, std::string_view contents) {
   return XmlScanner(path, contents).parse();
 }
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// A minimal XML scanner for VTK XML files (elements, attributes, character data, line numbers,
-// raw <AppendedData> set aside), and the escaping that the XML and SVG writers share.
+// A minimal XML scanner for the XML readers (VTK .vtu, G+Smo): elements, attributes, character
+// data, line numbers, VTK's raw <AppendedData> set aside; and the escaping the writers share.
 #pragma once
 
 #include <string>
@@ -28,9 +28,9 @@ struct XmlDocument {
   std::string_view appended;      // the bytes after AppendedData's '_' marker up to its end tag
 };
 
-// Parses a whole VTK XML file. contents must outlive the document (text and appended view
-// into it). Throws InputError(path, "line N: ...") on malformed XML or truncation.
-XmlDocument parse_vtk_xml(const std::string& path, std::string_view contents);
+// Parses a whole XML file. contents must outlive the document (text and appended view into
+// it). Throws InputError(path, "line N: ...") on malformed XML or truncation.
+XmlDocument parse_xml(const std::string& path, std::string_view contents);
 
 // s with & < > " replaced by their entities, for attribute values and text.
 std::string xml_escaped(const std::string& s);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// G+Smo XML for multipatch B-spline volumes: TensorBSpline3 geometries (a TensorBSplineBasis3 of
-// three KnotVectors, coefs u fastest) and a MultiPatch block with its interfaces and boundary.
+// G+Smo XML for fit/'s multipatch B-spline volumes: TensorBSpline3 geometries (three KnotVectors,
+// coefs u fastest) and a MultiPatch block with its interfaces and boundary; read with io's scanner.
 #pragma once
 
 #include <string>
@@ -18,9 +18,10 @@ void write_gismo_xml(const std::string& path, const Multipatch& mp);
 
 // Reads the subset write_gismo_xml writes (geometry ids and id_range / id_index patch lists as
 // G+Smo allows): the patches in the order of the MultiPatch's list, interfaces and boundary
-// mapped to those positions. Throws InputError(path, fault) on malformed XML (with its line),
-// a missing or unexpected element or attribute, a non-number, an invalid knot vector, a wrong
-// number of coefficients, or an interface or boundary entry naming an unknown patch or side.
+// mapped to those positions. Throws InputError(path, fault) if the file cannot be opened, on
+// malformed XML (with its line), a missing or unexpected element or attribute, a non-number or
+// markup inside a number list, an invalid knot vector, a wrong number of coefficients, or an
+// interface or boundary entry naming an unknown patch or side.
 Multipatch read_gismo_xml(const std::string& path);
 
 }  // namespace ballmap

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "ballmap/fit/gismo_xml.h"
+#include "ballmap/io/gismo_xml.h"
 
 #include <array>
 #include <cerrno>
@@ -7,17 +7,16 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
-#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
-#include <libxml/parser.h>
-#include <libxml/tree.h>
-
 #include "ballmap/core/error.h"
+#include "ballmap/io/text_reader.h"
+#include "xml_scan.h"
 
 namespace ballmap {
 
@@ -74,31 +73,22 @@ void write_gismo_xml(const std::string& path, const Multipatch& mp) {
 
 namespace {
 
-using XmlDoc = std::unique_ptr<xmlDoc, decltype(&xmlFreeDoc)>;
+using detail::XmlElement;
 
 class Reader {
  public:
-  explicit Reader(std::string path) : path_(std::move(path)) {}
+  explicit Reader(const std::string& path) : file_(path) {}
 
-  [[noreturn]] void fail(const std::string& fault, const xmlNode* at = nullptr) const {
-    throw InputError(path_, at ? fault + " (line " + std::to_string(xmlGetLineNo(at)) + ")" : fault);
+  [[noreturn]] void fail(const std::string& fault, const XmlElement* at = nullptr) const {
+    throw InputError(file_.path(), at ? fault + " (line " + std::to_string(at->line) + ")" : fault);
   }
 
-  static std::string name(const xmlNode* n) { return reinterpret_cast<const char*>(n->name); }
-
-  std::optional<std::string> attribute(const xmlNode* n, const char* key) const {
-    xmlChar* v = xmlGetProp(n, reinterpret_cast<const xmlChar*>(key));
-    if (!v) return std::nullopt;
-    std::string s(reinterpret_cast<const char*>(v));
-    xmlFree(v);
-    return s;
-  }
-  std::string required_attribute(const xmlNode* n, const char* key) const {
-    auto v = attribute(n, key);
-    if (!v) fail("<" + name(n) + "> has no " + key + " attribute", n);
+  std::string required_attribute(const XmlElement* n, const char* key) const {
+    const std::string* v = n->attribute(key);
+    if (!v) fail("<" + n->name + "> has no " + key + " attribute", n);
     return *v;
   }
-  long integer(const std::string& s, const std::string& what, const xmlNode* at) const {
+  long integer(const std::string& s, const std::string& what, const XmlElement* at) const {
     char* end = nullptr;
     errno = 0;
     const long v = std::strtol(s.c_str(), &end, 10);
@@ -106,12 +96,17 @@ class Reader {
     return v;
   }
 
-  // Whitespace-separated numbers of the element's text.
+  // Whitespace-separated numbers of the element's text. The scanner keeps only the first
+  // non-blank run, so a run not ending at an end tag (markup follows, or it is CDATA) is a
+  // fault rather than numbers silently lost.
   template <class T>
-  std::vector<T> numbers(const xmlNode* n, const std::string& what) const {
-    xmlChar* text = xmlNodeGetContent(n);
-    std::istringstream in(text ? reinterpret_cast<const char*>(text) : "");
-    xmlFree(text);
+  std::vector<T> numbers(const XmlElement* n, const std::string& what) const {
+    if (n->text.find_first_not_of(" \t\r\n") != std::string_view::npos) {
+      const std::string_view contents = file_.contents();
+      if (!contents.substr(n->text.data() + n->text.size() - contents.data()).starts_with("</"))
+        fail(what + ": markup inside the numbers", n);
+    }
+    std::istringstream in{std::string(n->text)};
     std::vector<T> v;
     std::string token;
     while (in >> token) {
@@ -127,30 +122,30 @@ class Reader {
     return v;
   }
 
-  std::vector<const xmlNode*> children(const xmlNode* n, const std::string& tag) const {
-    std::vector<const xmlNode*> c;
-    for (const xmlNode* k = n->children; k; k = k->next)
-      if (k->type == XML_ELEMENT_NODE && name(k) == tag) c.push_back(k);
+  static std::vector<const XmlElement*> children(const XmlElement* n, const std::string& tag) {
+    std::vector<const XmlElement*> c;
+    for (const XmlElement& k : n->children)
+      if (k.name == tag) c.push_back(&k);
     return c;
   }
-  const xmlNode* child(const xmlNode* n, const std::string& tag, const std::string& where) const {
+  const XmlElement* child(const XmlElement* n, const std::string& tag, const std::string& where) const {
     const auto c = children(n, tag);
     if (c.size() != 1)
       fail(where + ": expected one <" + tag + ">, found " + std::to_string(c.size()), n);
     return c[0];
   }
 
-  TensorVolume geometry(const xmlNode* g, const std::string& where) const {
-    const xmlNode* tb = child(g, "Basis", where);
+  TensorVolume geometry(const XmlElement* g, const std::string& where) const {
+    const XmlElement* tb = child(g, "Basis", where);
     if (required_attribute(tb, "type") != "TensorBSplineBasis3")
       fail(where + ": basis type '" + required_attribute(tb, "type") + "', expected TensorBSplineBasis3", tb);
     std::array<std::optional<BSplineBasis>, 3> bases;
-    for (const xmlNode* b : children(tb, "Basis")) {
+    for (const XmlElement* b : children(tb, "Basis")) {
       if (required_attribute(b, "type") != "BSplineBasis")
         fail(where + ": basis type '" + required_attribute(b, "type") + "', expected BSplineBasis", b);
       const long d = integer(required_attribute(b, "index"), where + ": basis index", b);
       if (d < 0 || d > 2 || bases[d]) fail(where + ": bad or repeated basis index " + std::to_string(d), b);
-      const xmlNode* kv = child(b, "KnotVector", where + " direction " + std::to_string(d));
+      const XmlElement* kv = child(b, "KnotVector", where + " direction " + std::to_string(d));
       const long p = integer(required_attribute(kv, "degree"), where + ": degree", kv);
       try {
         bases[d] = BSplineBasis(static_cast<int>(p), numbers<double>(kv, where + ": KnotVector"));
@@ -160,7 +155,7 @@ class Reader {
     }
     for (int d = 0; d < 3; ++d)
       if (!bases[d]) fail(where + ": no basis of index " + std::to_string(d), tb);
-    const xmlNode* c = child(g, "coefs", where);
+    const XmlElement* c = child(g, "coefs", where);
     if (required_attribute(c, "geoDim") != "3") fail(where + ": coefs geoDim is not 3", c);
     const std::vector<double> x = numbers<double>(c, where + ": coefs");
     const long n = static_cast<long>(bases[0]->count()) * bases[1]->count() * bases[2]->count();
@@ -171,33 +166,30 @@ class Reader {
     return TensorVolume({*bases[0], *bases[1], *bases[2]}, std::move(P));
   }
 
-  Side side(long s, const std::string& what, const xmlNode* at) const {
+  Side side(long s, const std::string& what, const XmlElement* at) const {
     if (s < 1 || s > 6) fail(what + ": side " + std::to_string(s) + " is not 1..6", at);
     return static_cast<Side>(s);
   }
 
   Multipatch read() const {
-    xmlResetLastError();
-    XmlDoc doc(xmlReadFile(path_.c_str(), nullptr, XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING),
-               &xmlFreeDoc);
-    if (!doc) {
-      const xmlError* e = xmlGetLastError();
-      std::string msg = e && e->message ? e->message : "cannot read";
-      while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
-      fail("not well-formed XML: " + msg + (e ? " (line " + std::to_string(e->line) + ")" : ""));
+    detail::XmlDocument doc;
+    try {
+      doc = detail::parse_xml(file_.path(), file_.contents());
+    } catch (const InputError& e) {
+      fail("not well-formed XML: " + e.fault());
     }
-    const xmlNode* root = xmlDocGetRootElement(doc.get());
-    if (!root || name(root) != "xml") fail("root element is not <xml>", root);
-    std::map<long, const xmlNode*> geometries;
-    for (const xmlNode* g : children(root, "Geometry")) {
+    const XmlElement* root = &doc.root;
+    if (root->name != "xml") fail("root element is not <xml>", root);
+    std::map<long, const XmlElement*> geometries;
+    for (const XmlElement* g : children(root, "Geometry")) {
       const long id = integer(required_attribute(g, "id"), "Geometry id", g);
       if (!geometries.emplace(id, g).second) fail("two Geometry elements with id " + std::to_string(id), g);
     }
     const auto mps = children(root, "MultiPatch");
     if (mps.size() != 1) fail("expected one <MultiPatch>, found " + std::to_string(mps.size()), root);
-    const xmlNode* mpn = mps[0];
+    const XmlElement* mpn = mps[0];
     if (required_attribute(mpn, "parDim") != "3") fail("MultiPatch parDim is not 3", mpn);
-    const xmlNode* pl = child(mpn, "patches", "MultiPatch");
+    const XmlElement* pl = child(mpn, "patches", "MultiPatch");
     const std::string type = required_attribute(pl, "type");
     std::vector<long> ids = numbers<long>(pl, "patches");
     if (type == "id_range") {
@@ -219,12 +211,12 @@ class Reader {
         fail("MultiPatch lists patch id " + std::to_string(id) + " twice", pl);
       mp.patches.push_back(geometry(it->second, "Geometry " + std::to_string(id)));
     }
-    const auto patch = [&](long id, const std::string& what, const xmlNode* at) {
+    const auto patch = [&](long id, const std::string& what, const XmlElement* at) {
       const auto it = position.find(id);
       if (it == position.end()) fail(what + " names patch id " + std::to_string(id) + ", not in the MultiPatch", at);
       return it->second;
     };
-    for (const xmlNode* in : children(mpn, "interfaces")) {
+    for (const XmlElement* in : children(mpn, "interfaces")) {
       const std::vector<long> v = numbers<long>(in, "interfaces");
       if (v.size() % 10 != 0)
         fail("interfaces: " + std::to_string(v.size()) + " integers, expected groups of 10 (patch side patch side, "
@@ -244,7 +236,7 @@ class Reader {
         mp.interfaces.push_back(f);
       }
     }
-    for (const xmlNode* bn : children(mpn, "boundary")) {
+    for (const XmlElement* bn : children(mpn, "boundary")) {
       const std::vector<long> v = numbers<long>(bn, "boundary");
       if (v.size() % 2 != 0) fail("boundary: odd number of integers, expected 'patch side' pairs", bn);
       for (size_t i = 0; i < v.size(); i += 2)
@@ -254,7 +246,7 @@ class Reader {
   }
 
  private:
-  std::string path_;
+  TextReader file_;  // the whole file; the document's text views point into it
 };
 
 }  // namespace
