@@ -19,6 +19,8 @@ add_library(ballmap_io STATIC
   src/vtk_common.cpp
   # G+Smo XML (multipatch B-spline volumes of fit/), on the same XML scanner
   src/gismo_xml.cpp
+  # spline exports: MFEM NURBS mesh, ParaView .vts/.pvd, JSON, OpenVDB
+  src/mfem_nurbs.cpp
   # Mesh_3 (CGAL-heavy: keep to these translation units)
   src/surface_mesher.cpp
   src/implicit_mesher.cpp

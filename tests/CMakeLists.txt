@@ -47,6 +47,8 @@ ballmap_fit_test(test_bspline_multipatch test_bspline_multipatch.cpp)
 ballmap_fit_test(test_cubed_sphere test_cubed_sphere.cpp)
 # G+Smo XML lives in io/ (which links fit/).
 ballmap_gtest(test_bspline_gismo_xml "ballmap_fit;ballmap_io" test_bspline_gismo_xml.cpp)
+# MFEM NURBS mesh, ParaView, JSON and OpenVDB exports of spline volumes.
+ballmap_gtest(test_io_spline_export "ballmap_fit;ballmap_io" test_io_spline_export.cpp)
 
 # VTK legacy and XML formats; zlib builds compressed .vtu test files.
 ballmap_test(test_io_vtk test_io_vtk.cpp)

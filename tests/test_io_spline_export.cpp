@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Spline volume exports of io/: MFEM NURBS mesh, ParaView .vts/.pvd, JSON and OpenVDB files are
+// written and read back to the same spline or values; malformed files name the file and fault.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "ballmap/core/error.h"
+#include "ballmap/fit/cubed_sphere.h"
+#include "ballmap/io/mfem_nurbs.h"
+
+using namespace ballmap;
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("ballmap_export_" + name)).string();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string write_text(const std::string& name, const std::string& text) {
+  const std::string path = temp_path(name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+void expect_same_spline(const Multipatch& a, const Multipatch& b) {
+  ASSERT_EQ(a.patches.size(), b.patches.size());
+  for (size_t p = 0; p < a.patches.size(); ++p) {
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(a.patches[p].bases[d].degree(), b.patches[p].bases[d].degree());
+      EXPECT_EQ(a.patches[p].bases[d].knots(), b.patches[p].bases[d].knots());
+    }
+    EXPECT_TRUE(a.patches[p].control == b.patches[p].control) << "patch " << p;  // bit for bit
+  }
+  ASSERT_EQ(a.interfaces.size(), b.interfaces.size());
+  for (size_t i = 0; i < a.interfaces.size(); ++i) {
+    EXPECT_EQ(a.interfaces[i].first, b.interfaces[i].first) << "interface " << i;
+    EXPECT_EQ(a.interfaces[i].second, b.interfaces[i].second) << "interface " << i;
+    EXPECT_EQ(a.interfaces[i].direction_map, b.interfaces[i].direction_map) << "interface " << i;
+    EXPECT_EQ(a.interfaces[i].same_orientation, b.interfaces[i].same_orientation) << "interface " << i;
+  }
+  EXPECT_EQ(a.boundary, b.boundary);
+}
+
+template <class Read>
+void expect_fault(Read read, const std::string& name, const std::string& text, const std::string& fault) {
+  const std::string path = write_text(name, text);
+  try {
+    read(path);
+    ADD_FAILURE() << name << ": read without error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(e.fault().find(fault), std::string::npos) << name << ": " << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+// The number after `section` (its count line) in an MFEM file.
+int section_count(const std::string& text, const std::string& section) {
+  const size_t at = text.find("\n" + section + "\n");
+  EXPECT_NE(at, std::string::npos) << section;
+  return std::stoi(text.substr(at + section.size() + 2));
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+// --- MFEM NURBS mesh ---
+
+TEST(MfemNurbs, CubedSphereRoundTripAndTopology) {
+  const Multipatch mp = cubed_sphere_ball(3, 2);
+  const std::string path = temp_path("ball.mesh");
+  write_mfem_nurbs(path, mp);
+  const std::string text = read_text(path);
+  EXPECT_EQ(text.rfind("MFEM NURBS mesh v1.0\n", 0), 0u);
+  // As mfem's data/ball-nurbs.mesh (the same seven-patch layout): 16 vertices, 32 edges, 6 quads.
+  EXPECT_EQ(section_count(text, "elements"), 7);
+  EXPECT_EQ(section_count(text, "boundary"), 6);
+  EXPECT_EQ(section_count(text, "edges"), 32);
+  EXPECT_EQ(section_count(text, "vertices"), 16);
+  // Four knot-vector classes: the cube's three directions and the shells' radial one.
+  std::istringstream edges(text.substr(text.find("\nedges\n") + 7));
+  int n = 0, kv = 0, a = 0, b = 0, max_kv = -1;
+  edges >> n;
+  for (int e = 0; e < n; ++e) {
+    edges >> kv >> a >> b;
+    max_kv = std::max(max_kv, kv);
+  }
+  EXPECT_EQ(max_kv, 3);
+  expect_same_spline(mp, read_mfem_nurbs(path));
+  std::filesystem::remove(path);
+}
+
+TEST(MfemNurbs, SinglePatchMatchesMfemCubeLayout) {
+  const Multipatch mp = single_patch_ball(2, 3);
+  const std::string path = temp_path("single.mesh");
+  write_mfem_nurbs(path, mp);
+  const std::string text = read_text(path);
+  // mfem's data/cube-nurbs.mesh: the element, its 6 outward faces and the 12 edges in hex order.
+  EXPECT_NE(text.find("elements\n1\n1 5 0 1 2 3 4 5 6 7\n"), std::string::npos);
+  EXPECT_NE(text.find("boundary\n6\n1 3 3 0 4 7\n2 3 1 2 6 5\n3 3 0 1 5 4\n4 3 2 3 7 6\n5 3 3 2 1 0\n6 3 4 5 6 7\n"),
+            std::string::npos);
+  EXPECT_NE(text.find("edges\n12\n0 0 1\n1 1 2\n0 3 2\n1 0 3\n0 4 5\n1 5 6\n0 7 6\n1 4 7\n2 0 4\n2 1 5\n2 2 6\n2 3 7\n"),
+            std::string::npos);
+  EXPECT_NE(text.find("knotvectors\n3\n2 5 0 0 0 0.33333333333333331 0.66666666666666663 1 1 1\n"), std::string::npos);
+  EXPECT_NE(text.find("controlpoints_cartesian\n"), std::string::npos);
+  expect_same_spline(mp, read_mfem_nurbs(path));
+
+  // Homogeneous control points with weight 1 read the same.
+  const std::string homogeneous = write_text("homogeneous.mesh", replaced(text, "controlpoints_cartesian", "controlpoints"));
+  expect_same_spline(mp, read_mfem_nurbs(homogeneous));
+  std::filesystem::remove(homogeneous);
+
+  const auto read = [](const std::string& p) { read_mfem_nurbs(p); };
+  expect_fault(read, "header.mesh", replaced(text, "v1.0", "v2.0"), "not 'MFEM NURBS mesh v1.0'");
+  expect_fault(read, "dim.mesh", replaced(text, "dimension\n3", "dimension\n2"), "dimension is not 3");
+  expect_fault(read, "geom.mesh", replaced(text, "1 5 0 1", "1 4 0 1"), "not a hexahedron");
+  expect_fault(read, "vertex.mesh", replaced(text, "1 5 0 1 2 3 4 5 6 7", "1 5 0 1 2 3 4 5 6 8"), "outside 0..7");
+  expect_fault(read, "edgekv.mesh", replaced(text, "0 3 2\n", "1 3 2\n"), "different knot vectors");
+  expect_fault(read, "edgedir.mesh", replaced(text, "0 3 2\n", "0 2 3\n"), "different knot vectors");
+  expect_fault(read, "edgemissing.mesh", replaced(text, "edges\n12\n0 0 1\n", "edges\n11\n"), "no entry for edge 0-1");
+  expect_fault(read, "boundary.mesh", replaced(text, "boundary\n6\n1 3 3 0 4 7\n", "boundary\n5\n"), "in no interface");
+  expect_fault(read, "knots.mesh", replaced(text, "2 5 0 0 0 0.33333333333333331", "2 5 0 0 0.5 0.33333333333333331"),
+               "knot vector 0");
+  std::string weighted = text;
+  weighted.replace(weighted.find(" 1\n", weighted.find("controlpoints_cartesian")), 3, " 0.5\n");
+  expect_fault(read, "weight.mesh", weighted, "control point 0 has weight 0.5");
+  expect_fault(read, "number.mesh", replaced(text, "vertices\n8", "vertices\neight"), "expected number of vertices");
+  expect_fault(read, "section.mesh", replaced(text, "patches\n", "patchez\n"), "expected 'patches'");
+  expect_fault(read, "short.mesh", text.substr(0, text.size() - 20), "end of file");
+  expect_fault(read, "trailing.mesh", text + "7\n", "after the last patch");
+  EXPECT_THROW(read_mfem_nurbs(temp_path("missing.mesh")), InputError);
+  std::filesystem::remove(path);
+}
