@@ -9,7 +9,10 @@ add_library(ballmap_fit STATIC
   src/interpolate.cpp
   src/jacobian_stats.cpp
   src/cubed_sphere.cpp
+  src/ball_locator.cpp src/spline_quality.cpp
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # core: UnionFind. fit/ must not depend on io/ (io/ links fit/ for the G+Smo XML format).
 target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen ballmap_core)
+# TBB: parallel point location.
+target_link_libraries(ballmap_fit PRIVATE TBB::tbb)
