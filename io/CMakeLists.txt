@@ -21,6 +21,7 @@ add_library(ballmap_io STATIC
   src/gismo_xml.cpp
   # spline exports: MFEM NURBS mesh, ParaView .vts/.pvd, JSON, OpenVDB
   src/mfem_nurbs.cpp
+  src/spline_vts.cpp
   # Mesh_3 (CGAL-heavy: keep to these translation units)
   src/surface_mesher.cpp
   src/implicit_mesher.cpp

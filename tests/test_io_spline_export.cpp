@@ -1,15 +1,21 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Spline volume exports of io/: MFEM NURBS mesh, ParaView .vts/.pvd, JSON and OpenVDB files are
 // written and read back to the same spline or values; malformed files name the file and fault.
+#include <bit>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "ballmap/core/error.h"
 #include "ballmap/fit/cubed_sphere.h"
 #include "ballmap/io/mfem_nurbs.h"
+#include "ballmap/io/spline_vts.h"
+#include "../io/src/base64.h"
+#include "../io/src/xml_scan.h"
 
 using namespace ballmap;
 
@@ -145,4 +151,96 @@ TEST(MfemNurbs, SinglePatchMatchesMfemCubeLayout) {
   expect_fault(read, "trailing.mesh", text + "7\n", "after the last patch");
   EXPECT_THROW(read_mfem_nurbs(temp_path("missing.mesh")), InputError);
   std::filesystem::remove(path);
+}
+
+// --- ParaView ---
+
+namespace {
+
+// The Float64 values of a binary DataArray as write_spline_vts writes them (UInt64 header).
+std::vector<double> array_values(const detail::XmlElement& array) {
+  detail::Base64Decoder decoder(array.text);
+  const std::string header = decoder.read(8);
+  uint64_t bytes = 0;
+  std::memcpy(&bytes, header.data(), 8);
+  const std::string data = decoder.read(bytes);
+  std::vector<double> v(bytes / 8);
+  std::memcpy(v.data(), data.data(), bytes);
+  return v;
+}
+
+const detail::XmlElement* named(const detail::XmlElement& parent, const std::string& name) {
+  for (const detail::XmlElement& c : parent.children)
+    if (c.attribute("Name") && *c.attribute("Name") == name) return &c;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(SplineVts, SampleParametersHitEveryBreakpoint) {
+  const std::vector<double> t = sample_parameters(BSplineBasis::uniform(2, 2), 4);
+  EXPECT_EQ(t, (std::vector<double>{0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1}));
+  EXPECT_THROW(sample_parameters(BSplineBasis::uniform(2, 2), 0), std::invalid_argument);
+}
+
+TEST(SplineVts, PatchesCarryJacobianAndErrorAndParseBack) {
+  const Multipatch mp = cubed_sphere_ball(2, 2);
+  const std::filesystem::path dir = temp_path("vts");
+  std::filesystem::create_directories(dir);
+  SplineVtsOptions opts;
+  opts.samples_per_element = 3;
+  opts.error = [](int patch, const Eigen::Vector3d& uvw, const Eigen::Vector3d& x) {
+    return (x - cubed_sphere_map(patch, uvw)).norm();
+  };
+  const std::vector<std::string> written = write_spline_vts((dir / "spline.pvd").string(), mp, opts);
+  EXPECT_EQ(written.size(), 2 * mp.patches.size() + 2);
+  for (const std::string& f : written) EXPECT_TRUE(std::filesystem::exists(f)) << f;
+
+  const std::string pvd_text = read_text((dir / "spline.pvd").string());
+  const detail::XmlDocument pvd = detail::parse_xml("spline.pvd", pvd_text);
+  ASSERT_EQ(pvd.root.child("Collection")->children.size(), mp.patches.size());
+  EXPECT_EQ(*pvd.root.child("Collection")->children[3].attribute("file"), "spline-patch3.vts");
+
+  for (int p : {0, 3}) {
+    const TensorVolume& V = mp.patches[p];
+    const std::string text = read_text((dir / ("spline-patch" + std::to_string(p) + ".vts")).string());
+    const detail::XmlDocument doc = detail::parse_xml("patch.vts", text);
+    EXPECT_EQ(*doc.root.attribute("type"), "StructuredGrid");
+    EXPECT_EQ(*doc.root.attribute("byte_order"), std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian");
+    const detail::XmlElement* piece = doc.root.child("StructuredGrid")->child("Piece");
+    EXPECT_EQ(*piece->attribute("Extent"), "0 6 0 6 0 6");  // 2 elements x 3 samples
+    const std::vector<double> xyz = array_values(*piece->child("Points")->child("DataArray"));
+    const detail::XmlElement* data = piece->child("PointData");
+    const std::vector<double> det = array_values(*named(*data, "detJ"));
+    const std::vector<double> scaled = array_values(*named(*data, "scaled_jacobian"));
+    const std::vector<double> error = array_values(*named(*data, "error"));
+    ASSERT_EQ(det.size(), 343u);
+    ASSERT_EQ(xyz.size(), 3 * 343u);
+    ASSERT_EQ(error.size(), 343u);
+    const std::vector<double> t = sample_parameters(V.bases[0], 3);
+    for (int k = 0; k < 7; ++k)
+      for (int j = 0; j < 7; ++j)
+        for (int i = 0; i < 7; ++i) {
+          const int s = i + 7 * (j + 7 * k);
+          const Eigen::Vector3d uvw(t[i], t[j], t[k]);
+          const Eigen::Matrix3d J = V.jacobian(uvw);
+          EXPECT_EQ(det[s], J.determinant()) << "patch " << p << " sample " << s;
+          EXPECT_NEAR(scaled[s], J.determinant() / (J.col(0).norm() * J.col(1).norm() * J.col(2).norm()), 1e-15);
+          EXPECT_GT(scaled[s], 0);
+          EXPECT_EQ(Eigen::Vector3d(xyz[3 * s], xyz[3 * s + 1], xyz[3 * s + 2]), V.point(uvw));
+          EXPECT_EQ(error[s], (V.point(uvw) - cubed_sphere_map(p, uvw)).norm());
+          EXPECT_LT(error[s], 0.05);
+        }
+    const std::string net_text = read_text((dir / ("spline-net" + std::to_string(p) + ".vts")).string());
+    const detail::XmlDocument net = detail::parse_xml("net.vts", net_text);
+    const detail::XmlElement* net_piece = net.root.child("StructuredGrid")->child("Piece");
+    EXPECT_EQ(*net_piece->attribute("Extent"), "0 3 0 3 0 3");
+    const std::vector<double> control = array_values(*net_piece->child("Points")->child("DataArray"));
+    ASSERT_EQ(control.size(), 3u * V.control.rows());
+    for (Eigen::Index r = 0; r < V.control.rows(); ++r)
+      EXPECT_EQ(Eigen::Vector3d(control[3 * r], control[3 * r + 1], control[3 * r + 2]),
+                Eigen::Vector3d(V.control.row(r).transpose()));
+  }
+  EXPECT_FALSE(named(*detail::parse_xml("p.vts", read_text(written[0])).root.child("StructuredGrid")->child("Piece")->child("PointData"), "nothing"));
+  std::filesystem::remove_all(dir);
 }
