@@ -10,9 +10,16 @@ add_library(ballmap_fit STATIC
   src/jacobian_stats.cpp
   src/cubed_sphere.cpp
   src/ball_locator.cpp src/spline_quality.cpp
+  # isoparametric Poisson check (iga-check)
+  src/multipatch_dofs.cpp
+  src/iga_basis.cpp
+  src/iga_poisson.cpp
+  src/iga_check.cpp
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # core: UnionFind. fit/ must not depend on io/ (io/ links fit/ for the G+Smo XML format).
 target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen ballmap_core)
 # TBB: parallel point location.
 target_link_libraries(ballmap_fit PRIVATE TBB::tbb)
+# CHOLMOD: the Poisson stiffness solve (whose element assembly also runs on TBB).
+target_link_libraries(ballmap_fit PRIVATE CHOLMOD)

@@ -46,6 +46,8 @@ ballmap_fit_test(test_bspline_volume test_bspline_volume.cpp)
 ballmap_fit_test(test_bspline_multipatch test_bspline_multipatch.cpp)
 ballmap_fit_test(test_cubed_sphere test_cubed_sphere.cpp)
 ballmap_fit_test(test_ball_locator test_ball_locator.cpp)
+ballmap_fit_test(test_iga_poisson test_iga_poisson.cpp)
+target_link_libraries(test_iga_poisson PRIVATE TBB::tbb)
 # G+Smo XML lives in io/ (which links fit/).
 ballmap_gtest(test_bspline_gismo_xml "ballmap_fit;ballmap_io" test_bspline_gismo_xml.cpp)
 # MFEM NURBS mesh, ParaView, JSON and OpenVDB exports of spline volumes.

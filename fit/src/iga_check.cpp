@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/LU>
+#include <tbb/parallel_for.h>
+
+#include "ballmap/fit/gauss_legendre.h"
+#include "ballmap/fit/iga_basis.h"
+#include "ballmap/fit/iga_poisson.h"
+
+namespace ballmap {
+
+ManufacturedSolution sine_solution() {
+  constexpr double pi = std::numbers::pi;
+  ManufacturedSolution m;
+  m.u = [](const Eigen::Vector3d& x) { return std::sin(pi * x(0)) * std::sin(pi * x(1)) * std::sin(pi * x(2)); };
+  m.gradient = [](const Eigen::Vector3d& x) {
+    const double s0 = std::sin(pi * x(0)), s1 = std::sin(pi * x(1)), s2 = std::sin(pi * x(2));
+    return Eigen::Vector3d(pi * std::cos(pi * x(0)) * s1 * s2, pi * s0 * std::cos(pi * x(1)) * s2,
+                           pi * s0 * s1 * std::cos(pi * x(2)));
+  };
+  m.f = [u = m.u](const Eigen::Vector3d& x) { return 3 * pi * pi * u(x); };
+  return m;
+}
+
+ManufacturedSolution exp_sine_solution() {
+  ManufacturedSolution m;
+  m.u = [](const Eigen::Vector3d& x) { return std::exp(x(0)) * std::sin(x(1) + x(2)); };
+  m.gradient = [](const Eigen::Vector3d& x) {
+    const double e = std::exp(x(0)), c = std::cos(x(1) + x(2));
+    return Eigen::Vector3d(e * std::sin(x(1) + x(2)), e * c, e * c);
+  };
+  m.f = m.u;
+  return m;
+}
+
+ManufacturedSolution rescaled(const ManufacturedSolution& m, const Eigen::Vector3d& center, double scale) {
+  ManufacturedSolution r;
+  r.u = [m, center, scale](const Eigen::Vector3d& x) { return m.u((x - center) / scale); };
+  r.gradient = [m, center, scale](const Eigen::Vector3d& x) -> Eigen::Vector3d { return m.gradient((x - center) / scale) / scale; };
+  r.f = [m, center, scale](const Eigen::Vector3d& x) { return m.f((x - center) / scale) / (scale * scale); };
+  return r;
+}
+
+PoissonErrors poisson_errors(const Multipatch& mp, const PoissonSolution& s, const ManufacturedSolution& exact) {
+  // Per patch [l2², h1², ‖u‖², |u|₁²], summed in patch order afterwards (deterministic).
+  std::vector<Eigen::Vector4d> sums(mp.patches.size(), Eigen::Vector4d::Zero());
+  tbb::parallel_for(size_t{0}, mp.patches.size(), [&](size_t pi) {
+    const TensorVolume& V = mp.patches[pi];
+    const int n = std::max({V.bases[0].degree(), V.bases[1].degree(), V.bases[2].degree()}) + 2;
+    for_each_gauss_point(V, n, [&](const Eigen::Vector3d& uvw, double w) {
+      const VolumeBasisAt B = volume_basis_at(V, uvw);
+      Eigen::VectorXd c(B.local.size());  // nl: the coefficients of the element's functions
+      for (size_t a = 0; a < B.local.size(); ++a) c(a) = s.coefficients(s.dofs.global[pi][B.local[a]]);
+      const double dx = w * std::abs(B.jacobian.determinant());
+      const double u = exact.u(B.point);
+      const Eigen::Vector3d du = exact.gradient(B.point);
+      const double e = u - B.values.dot(c);
+      const Eigen::Vector3d de = du - B.gradients() * c;
+      sums[pi] += dx * Eigen::Vector4d(e * e, de.squaredNorm(), u * u, du.squaredNorm());
+    });
+  });
+  Eigen::Vector4d t = Eigen::Vector4d::Zero();
+  for (const Eigen::Vector4d& v : sums) t += v;
+  return {std::sqrt(t(0)), std::sqrt(t(1)), std::sqrt(t(2)), std::sqrt(t(3))};
+}
+
+IgaCheck iga_check(const Multipatch& geometry, int levels) {
+  if (geometry.patches.empty()) throw std::invalid_argument("iga-check: no patch");
+  Eigen::Vector3d lo = geometry.patches[0].control.colwise().minCoeff(), hi = geometry.patches[0].control.colwise().maxCoeff();
+  for (const TensorVolume& V : geometry.patches) {
+    lo = lo.cwiseMin(V.control.colwise().minCoeff().transpose());
+    hi = hi.cwiseMax(V.control.colwise().maxCoeff().transpose());
+  }
+  return iga_check(geometry, levels, rescaled(exp_sine_solution(), (lo + hi) / 2, (hi - lo).maxCoeff() / 2));
+}
+
+IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSolution& exact) {
+  if (levels < 1) throw std::invalid_argument("iga-check: " + std::to_string(levels) + " refinement levels (need >= 1)");
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  IgaCheck r;
+  Multipatch mp = geometry;
+  for (int k = 0; k < levels; ++k) {
+    const auto level_start = Clock::now();
+    if (k > 0)
+      for (TensorVolume& V : mp.patches) V.refine_uniform();
+    const PoissonSolution s = solve_poisson(mp, exact.f, exact.u);
+    const PoissonErrors e = poisson_errors(mp, s, exact);
+    int elements = 0;
+    for (const TensorVolume& V : mp.patches) {
+      int m = 1;
+      for (int d = 0; d < 3; ++d) m *= static_cast<int>(V.bases[d].breakpoints().size()) - 1;
+      elements += m;
+    }
+    r.elements.push_back(elements);
+    r.dofs.push_back(s.dofs.count);
+    r.l2_errors.push_back(e.l2_rel());
+    r.h1_errors.push_back(e.h1_rel());
+    if (k > 0) {
+      r.l2_rates.push_back(std::log2(r.l2_errors[k - 1] / r.l2_errors[k]));
+      r.h1_rates.push_back(std::log2(r.h1_errors[k - 1] / r.h1_errors[k]));
+    }
+    r.level_seconds.push_back(std::chrono::duration<double>(Clock::now() - level_start).count());
+  }
+  r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return r;
+}
+
+}  // namespace ballmap
