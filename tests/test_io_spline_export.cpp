@@ -13,6 +13,7 @@
 #include "ballmap/core/error.h"
 #include "ballmap/fit/cubed_sphere.h"
 #include "ballmap/io/mfem_nurbs.h"
+#include "ballmap/io/spline_json.h"
 #include "ballmap/io/spline_vts.h"
 #include "../io/src/base64.h"
 #include "../io/src/xml_scan.h"
@@ -243,4 +244,40 @@ TEST(SplineVts, PatchesCarryJacobianAndErrorAndParseBack) {
   }
   EXPECT_FALSE(named(*detail::parse_xml("p.vts", read_text(written[0])).root.child("StructuredGrid")->child("Piece")->child("PointData"), "nothing"));
   std::filesystem::remove_all(dir);
+}
+
+// --- JSON ---
+
+TEST(SplineJson, RoundTripAndFaults) {
+  for (const Multipatch& mp : {cubed_sphere_ball(3, 2), single_patch_ball(2, 3)}) {
+    const std::string path = temp_path("spline.json");
+    write_spline_json(path, mp);
+    expect_same_spline(mp, read_spline_json(path));
+    std::filesystem::remove(path);
+  }
+  const std::string path = temp_path("cube.json");
+  write_spline_json(path, single_patch_ball(1, 1));
+  const std::string text = read_text(path);
+  std::filesystem::remove(path);
+  EXPECT_NE(text.find("\"knots\":[[0.0,0.0,1.0,1.0],"), std::string::npos) << text;
+  const auto read = [](const std::string& p) { read_spline_json(p); };
+  expect_fault(read, "notjson.json", text.substr(0, text.size() / 2), "not JSON");
+  expect_fault(read, "format.json", replaced(text, "ballmap-multipatch", "other"), "format is not");
+  expect_fault(read, "version.json", replaced(text, "\"version\":1", "\"version\":2"), "version is not 1");
+  expect_fault(read, "degree.json", replaced(text, "\"degrees\":[1,1,1]", "\"degrees\":[1,1]"), "\"degrees\" has 2 entries");
+  expect_fault(read, "knots.json", replaced(text, "[0.0,0.0,1.0,1.0]", "[0.0,1.0,0.0,1.0]"), "patch 0 direction 0");
+  expect_fault(read, "point.json", replaced(text, "\"control_points\":[[", "\"control_points\":[[\"x\","), "control point 0");
+  expect_fault(read, "count.json", replaced(text, "\"control_points\":[[", "\"control_points\":[[0,0,0],["),
+               "\"control_points\" has 9 entries, expected 8");
+  expect_fault(read, "side.json", replaced(text, "\"side\":1", "\"side\":7"), "boundary entry 0: side 7 is not 1..6");
+  expect_fault(read, "patch.json", replaced(text, "\"patch\":0", "\"patch\":1"), "patch 1 does not exist");
+  expect_fault(read, "missing.json", replaced(text, "\"boundary\":", "\"boundaries\":"), "has no \"boundary\"");
+  const Multipatch two = cubed_sphere_ball(1, 1);
+  const std::string two_path = temp_path("two.json");
+  write_spline_json(two_path, two);
+  const std::string two_text = read_text(two_path);
+  std::filesystem::remove(two_path);
+  expect_fault(read, "perm.json", replaced(two_text, "\"direction_map\":[", "\"direction_map\":[0,0,0],\"x\":["),
+               "not a permutation");
+  EXPECT_THROW(read_spline_json(temp_path("absent.json")), InputError);
 }
