@@ -70,8 +70,8 @@ struct IgaCheck {
 // Solves the manufactured problem (g = u) on the geometry refined uniformly 0..levels−1 times
 // (refine_uniform on every patch: the geometry stays the same, so the optimal isoparametric rates
 // p+1 in L2 and p in H1 apply). The two-argument form uses exp_sine_solution() rescaled to the
-// control points' bounding box (center, half its longest side: the identity on the unit ball), so
-// the check means the same on a model of any size. Throws std::invalid_argument if levels < 1.
+// control points' bounding box (x̂ = (x − center)/(half its longest side): about the identity on
+// the spline unit ball), so the check means the same on a model of any size and position. Throws std::invalid_argument if levels < 1.
 IgaCheck iga_check(const Multipatch& geometry, int levels);
 IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSolution& exact);
 
