@@ -23,6 +23,7 @@ add_library(ballmap_io STATIC
   src/mfem_nurbs.cpp
   src/spline_vts.cpp
   src/spline_json.cpp
+  src/vdb_writer.cpp
   # Mesh_3 (CGAL-heavy: keep to these translation units)
   src/surface_mesher.cpp
   src/implicit_mesher.cpp
@@ -31,4 +32,4 @@ target_include_directories(ballmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 # fit: the Multipatch type gismo_xml.h reads and writes (fit/ does not link io/, so no cycle).
 target_link_libraries(ballmap_io PUBLIC ballmap_core ballmap_fit PRIVATE CGAL::CGAL OpenMeshCore ZLIB::ZLIB TBB::tbb)
 # the spline exports: JSON and OpenVDB grids.
-target_link_libraries(ballmap_io PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(ballmap_io PRIVATE nlohmann_json::nlohmann_json OpenVDB::openvdb)

@@ -52,6 +52,7 @@ target_link_libraries(test_iga_poisson PRIVATE TBB::tbb)
 ballmap_gtest(test_bspline_gismo_xml "ballmap_fit;ballmap_io" test_bspline_gismo_xml.cpp)
 # MFEM NURBS mesh, ParaView, JSON and OpenVDB exports of spline volumes.
 ballmap_gtest(test_io_spline_export "ballmap_fit;ballmap_io" test_io_spline_export.cpp)
+target_link_libraries(test_io_spline_export PRIVATE OpenVDB::openvdb)
 
 # VTK legacy and XML formats; zlib builds compressed .vtu test files.
 ballmap_test(test_io_vtk test_io_vtk.cpp)

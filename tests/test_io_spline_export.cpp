@@ -9,12 +9,14 @@
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
 
 #include "ballmap/core/error.h"
 #include "ballmap/fit/cubed_sphere.h"
 #include "ballmap/io/mfem_nurbs.h"
 #include "ballmap/io/spline_json.h"
 #include "ballmap/io/spline_vts.h"
+#include "ballmap/io/vdb_writer.h"
 #include "../io/src/base64.h"
 #include "../io/src/xml_scan.h"
 
@@ -280,4 +282,56 @@ TEST(SplineJson, RoundTripAndFaults) {
   expect_fault(read, "perm.json", replaced(two_text, "\"direction_map\":[", "\"direction_map\":[0,0,0],\"x\":["),
                "not a permutation");
   EXPECT_THROW(read_spline_json(temp_path("absent.json")), InputError);
+}
+
+// --- OpenVDB ---
+
+TEST(VdbWriter, BallSampledFieldReadsBack) {
+  // The map x -> (2x, x_y, -x_z) sampled on [-1,1]³ with 17 nodes per axis, active inside the ball.
+  SampledVectorField field;
+  const int n = 17;
+  field.voxel_size = 2.0 / (n - 1);
+  field.origin = Eigen::Vector3d::Constant(-1);
+  field.dims = {n, n, n};
+  size_t inside = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d x = field.origin + field.voxel_size * Eigen::Vector3d(i, j, k);
+        field.values.emplace_back(2 * x.x(), x.y(), -x.z());
+        field.active.push_back(x.norm() <= 1);
+        inside += field.active.back();
+      }
+  const std::string path = temp_path("field.vdb");
+  write_vdb_vector_grid(path, "inverse_map", field);
+
+  openvdb::initialize();
+  openvdb::io::File file(path);
+  file.open();
+  openvdb::GridBase::Ptr base = file.readGrid("inverse_map");
+  file.close();
+  const auto grid = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base);
+  ASSERT_TRUE(grid);
+  EXPECT_EQ(grid->activeVoxelCount(), inside);
+  EXPECT_EQ(grid->getVectorType(), openvdb::VEC_CONTRAVARIANT_ABSOLUTE);
+  EXPECT_DOUBLE_EQ(grid->voxelSize()[0], field.voxel_size);
+  const openvdb::Vec3DGrid::ConstAccessor acc = grid->getConstAccessor();
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const size_t s = i + n * (j + n * k);
+        const openvdb::Coord ijk(i, j, k);
+        ASSERT_EQ(acc.isValueOn(ijk), field.active[s]) << i << " " << j << " " << k;
+        const openvdb::Vec3d world = grid->indexToWorld(ijk);
+        const Eigen::Vector3d x = field.origin + field.voxel_size * Eigen::Vector3d(i, j, k);
+        EXPECT_NEAR((Eigen::Vector3d(world[0], world[1], world[2]) - x).norm(), 0, 1e-15);
+        if (!field.active[s]) continue;
+        const openvdb::Vec3d v = acc.getValue(ijk);
+        EXPECT_EQ(Eigen::Vector3d(v[0], v[1], v[2]), field.values[s]);
+      }
+  std::filesystem::remove(path);
+
+  field.active.pop_back();
+  EXPECT_THROW(write_vdb_vector_grid(path, "f", field), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
