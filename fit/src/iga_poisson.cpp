@@ -139,7 +139,8 @@ struct ElementSystem {
 
 ElementSystem element_system(const TensorVolume& V, const ElementRules& R, const std::array<int, 3>& e, const ScalarField& f) {
   const std::array<int, 3> p{V.bases[0].degree(), V.bases[1].degree(), V.bases[2].degree()};
-  const int nq = (p[0] + 1) * (p[1] + 1) * (p[2] + 1), nl = nq;
+  const int nq = (p[0] + 1) * (p[1] + 1) * (p[2] + 1);  // Gauss points
+  const int nl = nq;                                    // functions nonzero on the element
   ElementSystem es;
   es.F = Eigen::VectorXd::Zero(nl);
   // K = Σ_q dx_q G_qᵀ G_q as one product of the stacked 3nq by nl gradients (inner size 3nq).
