@@ -112,6 +112,12 @@ TEST(MfemNurbs, CubedSphereRoundTripAndTopology) {
   EXPECT_EQ(max_kv, 3);
   expect_same_spline(mp, read_mfem_nurbs(path));
   std::filesystem::remove(path);
+
+  // MFEM keeps one knot vector per edge class: a patch refined alone cannot be written.
+  Multipatch refined = mp;
+  refined.patches[0].insert_knot(0, 0.25);
+  EXPECT_THROW(write_mfem_nurbs(path, refined), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST(MfemNurbs, SinglePatchMatchesMfemCubeLayout) {

@@ -2,9 +2,11 @@
 #include "ballmap/io/spline_json.h"
 
 #include <algorithm>
+#include <array>
 #include <optional>
 #include <ostream>
 #include <stdexcept>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -25,7 +27,7 @@ json patch_side(const PatchSide& s) { return {{"patch", s.patch}, {"side", stati
 
 class JsonReader {
  public:
-  JsonReader(std::string path, int num_patches) : path_(std::move(path)), num_patches_(num_patches) {}
+  explicit JsonReader(std::string path) : path_(std::move(path)) {}
   [[noreturn]] void fail(const std::string& fault) const { throw InputError(path_, fault); }
 
   const json& member(const json& object, const char* key, const std::string& where) const {
@@ -100,7 +102,7 @@ class JsonReader {
 
  private:
   std::string path_;
-  int num_patches_;
+  int num_patches_ = 0;  // patch indices in interfaces and boundary are checked against this
 };
 
 }  // namespace
@@ -129,7 +131,7 @@ void write_spline_json(const std::string& path, const Multipatch& mp) {
 
 Multipatch read_spline_json(const std::string& path) {
   const TextReader file(path);
-  JsonReader r(path, 0);
+  JsonReader r(path);
   json doc;
   try {
     doc = json::parse(file.contents());
