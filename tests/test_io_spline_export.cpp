@@ -162,6 +162,39 @@ TEST(MfemNurbs, SinglePatchMatchesMfemCubeLayout) {
   std::filesystem::remove(path);
 }
 
+// Two cubes side by side in MFEM's own style (comments, its attributes, boundary quads in any
+// vertex order); the second has degree 2 along x, its own knot-vector class.
+TEST(MfemNurbs, ReadsHandWrittenTwoPatchFile) {
+  const std::string text =
+      "MFEM NURBS mesh v1.0\n\n# two unit cubes along x\n\ndimension\n3\n\n"
+      "elements\n2\n1 5 0 1 4 3 6 7 10 9\n2 5 1 2 5 4 7 8 11 10\n\n"
+      "boundary\n10\n1 3 0 3 4 1\n1 3 1 4 5 2\n2 3 6 7 10 9\n2 3 7 8 11 10\n3 3 0 1 7 6\n3 3 1 2 8 7\n"
+      "4 3 3 9 10 4\n4 3 4 10 11 5\n5 3 0 6 9 3\n6 3 2 5 11 8\n\n"
+      "edges\n20\n# along x\n0 0 1\n0 3 4\n0 6 7\n0 9 10\n1 1 2\n1 4 5\n1 7 8\n1 10 11\n"
+      "# along y\n2 0 3\n2 1 4\n2 2 5\n2 6 9\n2 7 10\n2 8 11\n# along z\n3 0 6\n3 1 7\n3 2 8\n3 3 9\n3 4 10\n3 5 11\n\n"
+      "vertices\n12\n\npatches\n\n# patch 0\nknotvectors\n3\n1 2 0 0 1 1\n1 2 0 0 1 1\n1 2 0 0 1 1\n\n"
+      "dimension\n3\n\ncontrolpoints_cartesian\n"
+      "0 0 0 1\n1 0 0 1\n0 1 0 1\n1 1 0 1\n0 0 1 1\n1 0 1 1\n0 1 1 1\n1 1 1 1\n\n"
+      "# patch 1\nknotvectors\n3\n2 3 0 0 0 1 1 1\n1 2 0 0 1 1\n1 2 0 0 1 1\n\ndimension\n3\n\ncontrolpoints\n"
+      "1 0 0 1\n1.5 0 0 1\n2 0 0 1\n1 1 0 1\n1.5 1 0 1\n2 1 0 1\n"
+      "1 0 1 1\n1.5 0 1 1\n2 0 1 1\n1 1 1 1\n1.5 1 1 1\n2 1 1 1\n";
+  const std::string path = write_text("two.mesh", text);
+  const Multipatch mp = read_mfem_nurbs(path);
+  ASSERT_EQ(mp.patches.size(), 2u);
+  EXPECT_EQ(mp.patches[1].bases[0].degree(), 2);
+  EXPECT_EQ(mp.patches[1].control.row(1), Eigen::RowVector3d(1.5, 0, 0));
+  ASSERT_EQ(mp.interfaces.size(), 1u);
+  EXPECT_EQ(mp.interfaces[0].first, (PatchSide{0, Side::east}));
+  EXPECT_EQ(mp.interfaces[0].second, (PatchSide{1, Side::west}));
+  EXPECT_EQ(mp.interfaces[0].direction_map, (std::array<int, 3>{0, 1, 2}));
+  EXPECT_EQ(mp.interfaces[0].same_orientation, (std::array<bool, 3>{false, true, true}));
+  EXPECT_EQ(mp.boundary.size(), 10u);
+  expect_same_spline(build_multipatch(mp.patches), mp);
+  write_mfem_nurbs(path, mp);
+  expect_same_spline(mp, read_mfem_nurbs(path));
+  std::filesystem::remove(path);
+}
+
 // --- ParaView ---
 
 namespace {
