@@ -65,6 +65,12 @@ add_test(NAME crosscheck_vtk
 add_test(NAME crosscheck_medit_gmsh
          COMMAND ${BALLMAP_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/thirdparty/crosscheck_medit_gmsh.py
                  $<TARGET_FILE:ballmap> ${CMAKE_CURRENT_BINARY_DIR}/crosscheck_medit_gmsh)
+# Spline exports (.pvd/.vts, MFEM NURBS mesh) checked with Python's XML parser and numpy.
+add_executable(write_spline_exports thirdparty/write_spline_exports.cpp)
+target_link_libraries(write_spline_exports PRIVATE ballmap_fit ballmap_io)
+add_test(NAME crosscheck_spline_exports
+         COMMAND ${BALLMAP_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/thirdparty/crosscheck_spline_exports.py
+                 $<TARGET_FILE:write_spline_exports> ${CMAKE_CURRENT_BINARY_DIR}/crosscheck_spline_exports)
 
 # The command line as a user meets it (exit codes, messages, no partial output).
 add_test(NAME cli COMMAND ${BALLMAP_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py $<TARGET_FILE:ballmap>
