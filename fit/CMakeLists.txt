@@ -9,7 +9,7 @@ add_library(ballmap_fit STATIC
   src/interpolate.cpp
   src/jacobian_stats.cpp
   src/cubed_sphere.cpp
-  src/ball_locator.cpp src/spline_quality.cpp
+  src/ball_locator.cpp src/spline_fit.cpp src/spline_quality.cpp
   # isoparametric Poisson check (iga-check)
   src/multipatch_dofs.cpp
   src/iga_basis.cpp

@@ -46,6 +46,7 @@ ballmap_fit_test(test_bspline_volume test_bspline_volume.cpp)
 ballmap_fit_test(test_bspline_multipatch test_bspline_multipatch.cpp)
 ballmap_fit_test(test_cubed_sphere test_cubed_sphere.cpp)
 ballmap_fit_test(test_ball_locator test_ball_locator.cpp)
+ballmap_fit_test(test_spline_fit test_spline_fit.cpp)
 ballmap_fit_test(test_iga_poisson test_iga_poisson.cpp)
 target_link_libraries(test_iga_poisson PRIVATE TBB::tbb)
 # G+Smo XML lives in io/ (which links fit/).

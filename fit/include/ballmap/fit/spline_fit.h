@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Fitting the inverse map (ball -> solid): Gauss samples located in the ball mesh, then one penalized
+// least-squares problem on the merged control net of a ball layout (sparse Cholesky, CHOLMOD).
+#pragma once
+
+#include "ballmap/core/tet_mesh.h"
+#include "ballmap/fit/multipatch.h"
+
+namespace ballmap {
+
+enum class BallLayout { seven, single };
+
+// The exact map of patch `patch` of the layout (cubed_sphere_map or single_patch_ball_map).
+Eigen::Vector3d ball_layout_map(BallLayout layout, int patch, const Eigen::Vector3d& uvw);
+// The layout as a spline multipatch (cubed_sphere_ball or single_patch_ball).
+Multipatch ball_layout(BallLayout layout, int degree, int elements);
+
+// The sample points of a fit on `net`: the q³ Gauss points of every element of every patch, patch
+// by patch in for_each_gauss_point order. patch, weight: #S; uvw: #S by 3.
+void fit_sample_points(const Multipatch& net, int q, Eigen::VectorXi& patch, RowMatrixX3d& uvw, Eigen::VectorXd& weight);
+
+// The spline with the bases and topology of `net` minimizing
+//   E(x) = Σ_s w_s |x(ξ_s) - y_s|² + λ Σ_patches ∫ |D²x|² dξ,
+// ξ_s, w_s the Gauss samples of fit_sample_points(net, q) and y_s = Y.row(s) (#S by 3), D²x the
+// full Hessian (Frobenius norm) in the parameters. The unknowns are the control points of the
+// merged net: the control points the interfaces of `net` identify are one unknown, so the result
+// is C0 and its interface control points coincide bit for bit. Both terms are lengths squared
+// times parameter volume (the parameter domains have unit size), so λ is dimensionless without a
+// length scale, and the fit commutes with scaling and with affine maps of Y. Needs q >= degree + 1
+// (the data term is then the exact L² mass matrix, positive definite). residuals (optional, #S): |x(ξ_s) - y_s|. Throws std::invalid_argument on bad q,
+// λ < 0 or a wrong number of rows of Y.
+Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing,
+                             Eigen::VectorXd* residuals = nullptr);
+
+struct FitOptions {
+  BallLayout layout = BallLayout::seven;
+  int degree = 3;
+  int elements = 8;  // per patch direction
+  int samples = 0;   // Gauss points per element direction; 0: degree + 1
+  // λ of fit_least_squares. The sampled map is piecewise linear (kinks across tet faces, strongest
+  // where flip repair moved vertices), and the unpenalized fit overshoots at the kinks: on duck_L
+  // (n = 8) λ = 0 and 1e-10 leave det J <= 0 at 10 Gauss points, 1e-8 on the dense sample only,
+  // 1e-6 nowhere. The price is a bias of about 4.5·√λ·|D²x| in layers of width λ^(1/4) along the
+  // patch sides (the penalty's natural boundary condition D²x = 0): RMS residual 0.17 % -> 0.21 %
+  // of the bounding-box diagonal on duck_L.
+  double smoothing = 1e-6;
+};
+
+struct FitStats {
+  long samples = 0;
+  long outside = 0;  // samples located outside the polyhedral ball mesh (on its boundary)
+  int control_points = 0;  // unknowns of the merged net
+  double rms_residual_rel = 0, max_residual_rel = 0;  // |x(ξ_s) - y_s| over the source bounding-box diagonal
+  double seconds = 0;
+};
+
+// Fits the inverse of the ball map: ball.V (#V by 3) the ball positions, ball.T its tets, source
+// (#V by 3) the positions of the same vertices in the solid. Samples y_s = the source position
+// interpolated at ball_layout_map(patch_s, ξ_s) located in the ball mesh (BallLocator), then
+// fit_least_squares on ball_layout(layout, degree, elements). Throws std::invalid_argument on
+// mismatched sizes or bad options.
+Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options = {},
+                           FitStats* stats = nullptr);
+
+}  // namespace ballmap

@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ballmap/fit/spline_fit.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/CholmodSupport>
+
+#include "ballmap/fit/ball_locator.h"
+#include "ballmap/fit/cubed_sphere.h"
+#include "ballmap/fit/gauss_legendre.h"
+#include "ballmap/fit/multipatch_dofs.h"
+
+namespace ballmap {
+
+namespace {
+
+// The 1D Gauss-quadrature Gram matrices of a basis with q points per element: values (M), first (G)
+// and second (K) derivatives, M_ij = Σ_g w_g N_i(t_g) N_j(t_g) etc.
+struct Gram1D {
+  Eigen::MatrixXd M, G, K;
+};
+Gram1D gram_matrices(const BSplineBasis& basis, int q) {
+  const int n = basis.count(), p = basis.degree();
+  Gram1D g{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n)};
+  const auto b = basis.breakpoints();
+  for (size_t e = 0; e + 1 < b.size(); ++e) {
+    Eigen::VectorXd t, w;
+    gauss_legendre(q, b[e], b[e + 1], t, w);
+    for (int s = 0; s < q; ++s) {
+      const int span = basis.span(t(s));
+      const Eigen::MatrixXd D = basis.derivatives(span, t(s), 2);
+      for (int i = 0; i <= p; ++i)
+        for (int j = 0; j <= p; ++j) {
+          g.M(span - p + i, span - p + j) += w(s) * D(0, i) * D(0, j);
+          g.G(span - p + i, span - p + j) += w(s) * D(1, i) * D(1, j);
+          g.K(span - p + i, span - p + j) += w(s) * D(2, i) * D(2, j);
+        }
+    }
+  }
+  return g;
+}
+
+}  // namespace
+
+Eigen::Vector3d ball_layout_map(BallLayout layout, int patch, const Eigen::Vector3d& uvw) {
+  return layout == BallLayout::seven ? cubed_sphere_map(patch, uvw) : single_patch_ball_map(uvw);
+}
+
+Multipatch ball_layout(BallLayout layout, int degree, int elements) {
+  return layout == BallLayout::seven ? cubed_sphere_ball(degree, elements) : single_patch_ball(degree, elements);
+}
+
+void fit_sample_points(const Multipatch& net, int q, Eigen::VectorXi& patch, RowMatrixX3d& uvw, Eigen::VectorXd& weight) {
+  std::vector<int> ps;
+  std::vector<Eigen::Vector3d> xs;
+  std::vector<double> ws;
+  for (int k = 0; k < static_cast<int>(net.patches.size()); ++k)
+    for_each_gauss_point(net.patches[k], q, [&](const Eigen::Vector3d& x, double w) {
+      ps.push_back(k);
+      xs.push_back(x);
+      ws.push_back(w);
+    });
+  const int n = static_cast<int>(ps.size());
+  patch = Eigen::Map<Eigen::VectorXi>(ps.data(), n);
+  weight = Eigen::Map<Eigen::VectorXd>(ws.data(), n);
+  uvw.resize(n, 3);
+  for (int s = 0; s < n; ++s) uvw.row(s) = xs[s].transpose();
+}
+
+Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing, Eigen::VectorXd* residuals) {
+  for (const TensorVolume& V : net.patches)
+    for (const BSplineBasis& b : V.bases)
+      if (q < b.degree() + 1)
+        throw std::invalid_argument("spline fit: " + std::to_string(q) + " samples per element direction for degree " +
+                                    std::to_string(b.degree()) + " (need >= degree + 1)");
+  if (!(smoothing >= 0)) throw std::invalid_argument("spline fit: smoothing weight " + std::to_string(smoothing) + " < 0");
+  Eigen::VectorXi patch;
+  RowMatrixX3d uvw;
+  Eigen::VectorXd weight;
+  fit_sample_points(net, q, patch, uvw, weight);
+  if (Y.rows() != patch.size())
+    throw std::invalid_argument("spline fit: " + std::to_string(Y.rows()) + " sample values for " +
+                                std::to_string(patch.size()) + " sample points");
+
+  const MultipatchDofs dofs = number_dofs(net);
+  const int unknowns = dofs.count;
+  const std::vector<std::vector<int>>& numbering = dofs.global;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 3);
+  for (size_t k = 0; k < net.patches.size(); ++k) {
+    const TensorVolume& V = net.patches[k];
+    const std::array<Gram1D, 3> g{gram_matrices(V.bases[0], q), gram_matrices(V.bases[1], q), gram_matrices(V.bases[2], q)};
+    const std::array<int, 3> p{V.bases[0].degree(), V.bases[1].degree(), V.bases[2].degree()};
+    // Σ_s w_s N_r N_r' is M⊗M⊗M on the tensor Gauss grid; ∫|D²x|² is the sum over the Hessian's
+    // entries of the Kronecker products with K (∂²) or G (∂ twice, off-diagonal entries twice).
+    for (int k0 = 0; k0 < V.count(2); ++k0)
+      for (int j0 = 0; j0 < V.count(1); ++j0)
+        for (int i0 = 0; i0 < V.count(0); ++i0)
+          for (int k1 = std::max(0, k0 - p[2]); k1 <= std::min(V.count(2) - 1, k0 + p[2]); ++k1)
+            for (int j1 = std::max(0, j0 - p[1]); j1 <= std::min(V.count(1) - 1, j0 + p[1]); ++j1)
+              for (int i1 = std::max(0, i0 - p[0]); i1 <= std::min(V.count(0) - 1, i0 + p[0]); ++i1) {
+                const double Mu = g[0].M(i0, i1), Mv = g[1].M(j0, j1), Mw = g[2].M(k0, k1);
+                const double Gu = g[0].G(i0, i1), Gv = g[1].G(j0, j1), Gw = g[2].G(k0, k1);
+                const double hessian = g[0].K(i0, i1) * Mv * Mw + Mu * g[1].K(j0, j1) * Mw + Mu * Mv * g[2].K(k0, k1) +
+                                       2 * (Gu * Gv * Mw + Gu * Mv * Gw + Mu * Gv * Gw);
+                const int row = numbering[k][V.index(i0, j0, k0)], col = numbering[k][V.index(i1, j1, k1)];
+                if (row >= col) triplets.emplace_back(row, col, Mu * Mv * Mw + smoothing * hessian);
+              }
+  }
+  for (int s = 0; s < patch.size(); ++s) {
+    const TensorVolume& V = net.patches[patch(s)];
+    std::array<int, 3> span;
+    std::array<Eigen::VectorXd, 3> N;
+    for (int d = 0; d < 3; ++d) {
+      span[d] = V.bases[d].span(uvw(s, d));
+      N[d] = V.bases[d].values(span[d], uvw(s, d));
+    }
+    for (int c = 0; c < N[2].size(); ++c)
+      for (int b = 0; b < N[1].size(); ++b)
+        for (int a = 0; a < N[0].size(); ++a) {
+          const int r = V.index(span[0] - V.bases[0].degree() + a, span[1] - V.bases[1].degree() + b,
+                                span[2] - V.bases[2].degree() + c);
+          rhs.row(numbering[patch(s)][r]) += weight(s) * N[0](a) * N[1](b) * N[2](c) * Y.row(s);
+        }
+  }
+  Eigen::SparseMatrix<double> A(unknowns, unknowns);
+  A.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> cholesky;
+  cholesky.cholmod().print = 0;  // failures are reported by the exception below, not on stderr
+  cholesky.compute(A);  // the lower triangle
+  if (cholesky.info() != Eigen::Success) throw std::runtime_error("spline fit: normal equations not positive definite");
+  const Eigen::MatrixXd X = cholesky.solve(rhs);
+
+  Multipatch fit = net;
+  for (size_t k = 0; k < fit.patches.size(); ++k)
+    for (int r = 0; r < fit.patches[k].control.rows(); ++r) fit.patches[k].control.row(r) = X.row(numbering[k][r]);
+  if (residuals) {
+    residuals->resize(patch.size());
+    for (int s = 0; s < patch.size(); ++s)
+      (*residuals)(s) = (fit.patches[patch(s)].point(uvw.row(s).transpose()) - Y.row(s).transpose()).norm();
+  }
+  return fit;
+}
+
+Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options, FitStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  if (source.rows() != ball.V.rows())
+    throw std::invalid_argument("spline fit: " + std::to_string(source.rows()) + " source positions for " +
+                                std::to_string(ball.V.rows()) + " ball vertices");
+  const Multipatch net = ball_layout(options.layout, options.degree, options.elements);
+  const int q = options.samples > 0 ? options.samples : options.degree + 1;
+  Eigen::VectorXi patch;
+  RowMatrixX3d uvw;
+  Eigen::VectorXd weight;
+  fit_sample_points(net, q, patch, uvw, weight);
+  RowMatrixX3d X(patch.size(), 3);
+  for (int s = 0; s < patch.size(); ++s) X.row(s) = ball_layout_map(options.layout, patch(s), uvw.row(s).transpose());
+  const BallLocation loc = BallLocator(ball).locate(X);
+  const RowMatrixX3d Y = barycentric_interpolate(ball.T, loc, source);
+  Eigen::VectorXd residuals;
+  Multipatch fit = fit_least_squares(net, q, Y, options.smoothing, &residuals);
+  if (stats) {
+    const double diagonal = (source.colwise().maxCoeff() - source.colwise().minCoeff()).norm();
+    stats->samples = patch.size();
+    stats->outside = loc.num_outside;
+    stats->control_points = number_dofs(net).count;
+    stats->rms_residual_rel = std::sqrt(residuals.squaredNorm() / residuals.size()) / diagonal;
+    stats->max_residual_rel = residuals.maxCoeff() / diagonal;
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return fit;
+}
+
+}  // namespace ballmap
