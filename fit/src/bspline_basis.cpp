@@ -164,4 +164,16 @@ Eigen::RowVectorXd curve_point(const BSplineBasis& basis, const Eigen::MatrixXd&
   return basis.values(i, t).transpose() * P.middleRows(i - p, p + 1);
 }
 
+std::vector<double> sample_parameters(const BSplineBasis& basis, int samples_per_element) {
+  if (samples_per_element < 1) throw std::invalid_argument("samples_per_element must be >= 1");
+  const std::vector<double> breaks = basis.breakpoints();
+  std::vector<double> t{breaks.front()};
+  for (size_t e = 0; e + 1 < breaks.size(); ++e) {
+    for (int s = 1; s < samples_per_element; ++s)
+      t.push_back(breaks[e] + (breaks[e + 1] - breaks[e]) * s / samples_per_element);
+    t.push_back(breaks[e + 1]);
+  }
+  return t;
+}
+
 }  // namespace ballmap

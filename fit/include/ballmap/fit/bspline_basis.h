@@ -51,6 +51,11 @@ class BSplineBasis {
   std::vector<double> knots_;
 };
 
+// The sample parameters of one direction: every breakpoint and `samples_per_element` - 1 evenly
+// spaced values inside each knot span, increasing from lo to hi. Throws std::invalid_argument
+// if samples_per_element < 1.
+std::vector<double> sample_parameters(const BSplineBasis& basis, int samples_per_element);
+
 // Σ_i N_i(t) P_i for the control polygon P (basis.count() rows).
 Eigen::RowVectorXd curve_point(const BSplineBasis& basis, const Eigen::MatrixXd& P, double t);
 

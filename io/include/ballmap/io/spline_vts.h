@@ -20,13 +20,10 @@ struct SplineVtsOptions {
   std::function<double(int patch, const Eigen::Vector3d& uvw, const Eigen::Vector3d& x)> error;
 };
 
-// The sample parameters of one direction: every breakpoint and `samples_per_element` - 1 evenly
-// spaced values inside each knot span, increasing from lo to hi.
-std::vector<double> sample_parameters(const BSplineBasis& basis, int samples_per_element);
 
 // Writes the .pvd collection `pvd_path` (STEM.pvd) of the patches STEM-patchP.vts beside it, and
 // STEM-net.pvd of the control nets STEM-netP.vts (the control points as a structured grid, u
-// fastest). Patch P's grid is sample_parameters() of its three bases (u fastest) with point data
+// fastest). Patch P's grid is sample_parameters() (bspline_basis.h) of its three bases (u fastest) with point data
 // detJ = det J, scaled_jacobian = det J / (|J_u| |J_v| |J_w|) (0 where a column vanishes) and,
 // if opts.error is set, error. Arrays are Float64, base64 with a UInt64 header, in the machine's
 // byte order; every file is written atomically. Returns the paths written, the collections last.
