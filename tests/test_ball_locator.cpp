@@ -112,4 +112,28 @@ TEST(BallLocator, PointsBetweenPolyhedronAndSphereGoToTheClosestBoundaryPoint) {
   }
 }
 
+TEST(BallLocator, ExtrapolationContinuesTheBoundaryTetsAffineMap) {
+  const TetMesh m = ballmap::testing::radial_ball(6);
+  const RowMatrixX3i B = boundary_faces(m.T);
+  RowMatrixX3d X(B.rows() + 1, 3);
+  for (int f = 0; f < B.rows(); ++f)
+    X.row(f) = (0.9999 * (m.V.row(B(f, 0)) + m.V.row(B(f, 1)) + m.V.row(B(f, 2))).normalized());
+  X.row(B.rows()) << 0.1, -0.2, 0.3;  // inside: left alone
+  BallLocation loc = BallLocator(m).locate(X);
+  const BallLocation clamped = loc;
+  extrapolate_outside(m, X, loc);
+  // Affine coordinates reproduce the point itself, so a linear function of the ball is
+  // continued exactly; the opposite vertex's coordinate is negative (beyond the triangle).
+  Eigen::MatrixXd linear(m.num_vertices(), 1);
+  for (int v = 0; v < m.num_vertices(); ++v) linear(v, 0) = 2 * m.V(v, 0) - m.V(v, 1) + 0.5 * m.V(v, 2) + 1;
+  const Eigen::MatrixXd values = barycentric_interpolate(m.T, loc, linear);
+  for (int i = 0; i < B.rows(); ++i) {
+    EXPECT_NEAR((located_point(m, loc, i) - X.row(i).transpose()).norm(), 0, 1e-14) << "point " << i;
+    EXPECT_LT(loc.bary.row(i).minCoeff(), 0) << "point " << i;
+    EXPECT_NEAR(loc.bary.row(i).sum(), 1, 1e-12);
+    EXPECT_NEAR(values(i, 0), 2 * X(i, 0) - X(i, 1) + 0.5 * X(i, 2) + 1, 1e-13);
+  }
+  EXPECT_EQ(loc.bary.row(B.rows()), clamped.bary.row(B.rows()));
+}
+
 TEST(BallLocator, RejectsAnEmptyMesh) { EXPECT_THROW(BallLocator(TetMesh{}), std::invalid_argument); }

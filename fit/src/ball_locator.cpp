@@ -186,6 +186,14 @@ BallLocation BallLocator::locate(const RowMatrixX3d& X) const {
   return loc;
 }
 
+void extrapolate_outside(const TetMesh& mesh, const RowMatrixX3d& X, BallLocation& loc) {
+  for (int i = 0; i < static_cast<int>(X.rows()); ++i) {
+    if (!loc.outside[i]) continue;
+    const auto v = [&](int c) -> Eigen::Vector3d { return mesh.V.row(mesh.T(loc.tet[i], c)); };
+    loc.bary.row(i) = tet_barycentric(X.row(i).transpose(), v(0), v(1), v(2), v(3)).transpose();
+  }
+}
+
 Eigen::MatrixXd barycentric_interpolate(const RowMatrixX4i& T, const BallLocation& loc, const Eigen::MatrixXd& values) {
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(loc.tet.size(), values.cols());
   for (int i = 0; i < loc.tet.size(); ++i)

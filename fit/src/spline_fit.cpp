@@ -158,7 +158,8 @@ Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, cons
   fit_sample_points(net, q, patch, uvw, weight);
   RowMatrixX3d X(patch.size(), 3);
   for (int s = 0; s < patch.size(); ++s) X.row(s) = ball_layout_map(options.layout, patch(s), uvw.row(s).transpose());
-  const BallLocation loc = BallLocator(ball).locate(X);
+  BallLocation loc = BallLocator(ball).locate(X);
+  extrapolate_outside(ball, X, loc);
   const RowMatrixX3d Y = barycentric_interpolate(ball.T, loc, source);
   Eigen::VectorXd residuals;
   Multipatch fit = fit_least_squares(net, q, Y, options.smoothing, &residuals);

@@ -53,6 +53,13 @@ class BallLocator {
   std::vector<int> tri_tet_, tri_local_;    // per boundary triangle: its tet, and the opposite vertex slot
 };
 
+// Continues the located boundary tet's affine map beyond its boundary triangle: the points of X
+// (the queries of loc) located outside get their affine coordinates in loc.tet (summing to 1,
+// reproducing the point, the opposite vertex's one negative) instead of the closest point's.
+// Interpolating with them extends the piecewise linear map smoothly into the gap between the
+// polyhedron and the sphere, where clamping to the boundary would flatten it (det J -> 0).
+void extrapolate_outside(const TetMesh& mesh, const RowMatrixX3d& X, BallLocation& loc);
+
 // Interpolates vertex values at located points: values #V by k, result #X by k.
 Eigen::MatrixXd barycentric_interpolate(const RowMatrixX4i& T, const BallLocation& loc, const Eigen::MatrixXd& values);
 

@@ -48,7 +48,7 @@ struct FitOptions {
 
 struct FitStats {
   long samples = 0;
-  long outside = 0;  // samples located outside the polyhedral ball mesh (on its boundary)
+  long outside = 0;  // samples outside the polyhedral ball mesh (extrapolated from the nearest boundary tet)
   int control_points = 0;  // unknowns of the merged net
   double rms_residual_rel = 0, max_residual_rel = 0;  // |x(ξ_s) - y_s| over the source bounding-box diagonal
   double seconds = 0;
@@ -56,7 +56,9 @@ struct FitStats {
 
 // Fits the inverse of the ball map: ball.V (#V by 3) the ball positions, ball.T its tets, source
 // (#V by 3) the positions of the same vertices in the solid. Samples y_s = the source position
-// interpolated at ball_layout_map(patch_s, ξ_s) located in the ball mesh (BallLocator), then
+// interpolated at ball_layout_map(patch_s, ξ_s) located in the ball mesh (BallLocator; a sample in
+// the gap between the polyhedron and the sphere continues the nearest boundary tet's affine map,
+// extrapolate_outside), then
 // fit_least_squares on ball_layout(layout, degree, elements). Throws std::invalid_argument on
 // mismatched sizes or bad options.
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options = {},
