@@ -9,6 +9,7 @@ add_library(ballmap_fit STATIC
   src/interpolate.cpp
   src/jacobian_stats.cpp
   src/cubed_sphere.cpp
+  src/boundary_error.cpp
   src/ball_locator.cpp src/spline_fit.cpp src/spline_quality.cpp
   # isoparametric Poisson check (iga-check)
   src/multipatch_dofs.cpp
@@ -23,3 +24,5 @@ target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen ballmap_core)
 target_link_libraries(ballmap_fit PRIVATE TBB::tbb)
 # CHOLMOD: the Poisson stiffness solve (whose element assembly also runs on TBB).
 target_link_libraries(ballmap_fit PRIVATE CHOLMOD)
+# CGAL: the AABB tree of the input surface for the boundary error of a fit (boundary_error.cpp only).
+target_link_libraries(ballmap_fit PRIVATE CGAL::CGAL)

@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Accuracy of a fitted spline volume's boundary: distances from samples of its boundary sides
+// to the input surface (CGAL AABB tree), relative to the input's bounding-box diagonal.
+#pragma once
+
+#include "ballmap/core/tet_mesh.h"
+#include "ballmap/fit/multipatch.h"
+
+namespace ballmap {
+
+struct BoundaryError {
+  long samples = 0;
+  double max = 0, rms = 0;          // absolute distances
+  double max_rel = 0, rms_rel = 0;  // over the bounding-box diagonal of V
+  double diagonal = 0;
+};
+
+// Samples every boundary side of mp (a PatchSide of mp.boundary) on a uniform grid of
+// samples_per_element intervals per knot span and tangential direction, and measures each
+// sample's distance to the triangles F (#F by 3 rows of V, #V by 3: the input surface). rms is
+// over the samples with equal weights. Throws std::invalid_argument if mp has no boundary side,
+// F is empty or samples_per_element < 1.
+BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V, const RowMatrixX3i& F,
+                                    int samples_per_element = 4);
+
+}  // namespace ballmap

@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The boundary error of a spline volume against a surface: zero on the surface itself, the
+// offset for a surface moved outward, relative to the surface's bounding-box diagonal.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ballmap/fit/boundary_error.h"
+#include "ballmap/fit/cubed_sphere.h"
+
+namespace ballmap {
+namespace {
+
+// The trilinear unit cube [0,1]³ as one patch.
+Multipatch unit_cube() {
+  const BSplineBasis b = BSplineBasis::uniform(1, 1);
+  Eigen::Matrix<double, Eigen::Dynamic, 3> P(8, 3);
+  for (int k = 0, r = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) P.row(r++) << i, j, k;
+  return build_multipatch({TensorVolume({b, b, b}, P)});
+}
+
+// The surface of the cube [lo, hi]³ as 12 outward triangles.
+void cube_surface(double lo, double hi, RowMatrixX3d& V, RowMatrixX3i& F) {
+  V.resize(8, 3);
+  for (int k = 0, r = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) V.row(r++) << (i ? hi : lo), (j ? hi : lo), (k ? hi : lo);
+  F.resize(12, 3);
+  F << 0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5;
+}
+
+TEST(BoundaryError, ZeroOnTheSurfaceItself) {
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  cube_surface(0, 1, V, F);
+  const BoundaryError e = spline_boundary_error(unit_cube(), V, F, 3);
+  EXPECT_EQ(e.samples, 6 * 4 * 4);
+  EXPECT_LT(e.max, 1e-15);
+  EXPECT_NEAR(e.diagonal, std::sqrt(3.0), 1e-15);
+}
+
+TEST(BoundaryError, TheOffsetOfAMovedSurface) {
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  const double delta = 0.01;
+  cube_surface(-delta, 1 + delta, V, F);
+  const BoundaryError e = spline_boundary_error(unit_cube(), V, F, 4);
+  EXPECT_NEAR(e.max, delta, 1e-14);  // every boundary point is delta from its nearest face
+  EXPECT_NEAR(e.rms, delta, 1e-14);
+  EXPECT_NEAR(e.max_rel, delta / ((1 + 2 * delta) * std::sqrt(3.0)), 1e-14);
+}
+
+TEST(BoundaryError, TheCubedSphereAgainstAnInscribedPolyhedronConverges) {
+  // The surface: the sphere's triangles of a fine exact sample (the shells' back sides); the
+  // spline ball's boundary approaches the sphere, so the error falls under refinement.
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  const int m = 64;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3i> tris;
+  for (int patch = 1; patch < kCubedSpherePatches; ++patch) {
+    const int base = static_cast<int>(points.size());
+    for (int j = 0; j <= m; ++j)
+      for (int i = 0; i <= m; ++i) points.push_back(cubed_sphere_map(patch, Eigen::Vector3d(double(i) / m, double(j) / m, 1)));
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) {
+        const int a = base + j * (m + 1) + i;
+        tris.emplace_back(a, a + 1, a + m + 2);
+        tris.emplace_back(a, a + m + 2, a + m + 1);
+      }
+  }
+  V.resize(points.size(), 3);
+  for (size_t i = 0; i < points.size(); ++i) V.row(i) = points[i].transpose();
+  F.resize(tris.size(), 3);
+  for (size_t i = 0; i < tris.size(); ++i) F.row(i) = tris[i].transpose();
+  const double coarse = spline_boundary_error(cubed_sphere_ball(2, 2), V, F).max;
+  const double fine = spline_boundary_error(cubed_sphere_ball(2, 4), V, F).max;
+  EXPECT_LT(fine, coarse / 4);
+  EXPECT_LT(fine, 2e-3);
+}
+
+TEST(BoundaryError, BadInputThrows) {
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  cube_surface(0, 1, V, F);
+  EXPECT_THROW(spline_boundary_error(unit_cube(), V, RowMatrixX3i(0, 3)), std::invalid_argument);
+  EXPECT_THROW(spline_boundary_error(unit_cube(), V, F, 0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ballmap
