@@ -37,8 +37,41 @@ struct MapCommand {
 };
 int run_map(const MapCommand& cmd);
 
+// A ball mesh written by `map`: the file (ball positions, tets, point data), its point array
+// "source" (the input coordinates) and the solid it describes, normalized (volume 4π/3).
+struct BallMeshFile {
+  MeshFile file;
+  RowMatrixX3d input;
+  TetMesh source;
+};
+// Reads in and checks the solid of its "source" array. Throws InputError when the array is
+// missing or the solid is not a valid ball mesh written by `map`.
+BallMeshFile load_ball_mesh(const std::string& in);
+
 // `ballmap repair BALL.vtu -o OUT.vtu`: flip repair of a ball mesh written by `map`
 // (its point array "source" gives the reference tets).
 int run_repair(const std::string& in, const std::string& out);
+
+// `ballmap fit BALL.vtu -o SPLINE.xml`: the B-spline volume of the inverse map (fit/), its
+// quality and accuracy, written as G+Smo XML and optionally MFEM, ParaView and JSON.
+struct FitCommand {
+  std::string in, out, mfem, vts, json, report;
+  std::string layout = "seven";
+  int degree = 3, elements = 8;
+  double smoothing = 1e-6;
+  int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report
+};
+int run_fit(const FitCommand& cmd);
+
+// `ballmap iga-check SPLINE.xml`: the manufactured Poisson problem under h-refinement.
+int run_iga_check(const std::string& in, int levels, const std::string& report);
+
+// `ballmap run IN -o DIR`: check, map, repair, fit, iga-check and every export into DIR.
+struct RunCommand {
+  MapCommand map;
+  FitCommand fit;
+  std::string dir;
+};
+int run_pipeline(RunCommand cmd);
 
 }  // namespace ballmap::app

@@ -87,6 +87,45 @@ int main(int argc, char** argv) {
   repair->add_option("BALL", in, "ball mesh with the point array 'source' (.vtu)")->required();
   repair->add_option("-o,--output", out, "repaired ball mesh (.vtu)")->required();
 
+  auto add_fit_options = [](CLI::App* cmd, FitCommand& fit) {
+    cmd->add_option("--layout", fit.layout, "seven (default: inner cube and six shells, C0) or single (one patch, "
+                                            "det J = 0 on the cube's 12 edges)")
+        ->check(CLI::IsMember({"seven", "single"}));
+    cmd->add_option("--degree", fit.degree, "spline degree (default 3)")->check(CLI::Range(1, 6));
+    cmd->add_option("--elements", fit.elements, "elements per patch direction (default 8)")->check(CLI::Range(1, 64));
+    cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size (default 1e-6)")
+        ->check(CLI::NonNegativeNumber);
+  };
+
+  FitCommand fit_cmd;
+  CLI::App* fit = app.add_subcommand("fit", "fit a B-spline volume to the inverse of a ball map (ball -> solid)");
+  fit->add_option("BALL", fit_cmd.in, "ball mesh written by `map` (.vtu with point array 'source')")->required();
+  fit->add_option("-o,--output", fit_cmd.out, "the spline as G+Smo XML")->required();
+  fit->add_option("--mfem", fit_cmd.mfem, "also write an MFEM NURBS mesh (v1.0, patches)");
+  fit->add_option("--vts", fit_cmd.vts, "also write ParaView files: this .pvd with per-patch .vts (detJ, scaled_jacobian)");
+  fit->add_option("--json", fit_cmd.json, "also write the spline as JSON (knots, degrees, control points, topology)");
+  fit->add_option("--report", fit_cmd.report, "write the JSON report (fit quality and accuracy) here");
+  fit->add_option("--iga-check", fit_cmd.iga_levels, "also run iga-check with this many levels (>= 2)")
+      ->check(CLI::Range(2, 6));
+  add_fit_options(fit, fit_cmd);
+
+  int iga_levels = 3;
+  CLI::App* iga = app.add_subcommand("iga-check", "solve a manufactured Poisson problem on a spline volume under "
+                                                  "h-refinement and print the L2 and H1 errors and rates");
+  iga->add_option("SPLINE", in, "G+Smo XML spline volume (as written by `fit`)")->required();
+  iga->add_option("--levels", iga_levels, "refinement levels (default 3)")->check(CLI::Range(2, 6));
+  iga->add_option("--report", out, "write the errors and rates as JSON here");
+
+  RunCommand run_cmd;
+  run_cmd.fit.iga_levels = 3;
+  CLI::App* run = app.add_subcommand("run", "check, map, repair, fit, iga-check and export everything into DIR");
+  run->add_option("IN", run_cmd.map.in, "input mesh")->required();
+  run->add_option("-o,--output", run_cmd.dir, "output folder")->required();
+  run->add_option("--iga-levels", run_cmd.fit.iga_levels, "iga-check levels (default 3; 0 skips it)")
+      ->check(CLI::Range(0, 6));
+  add_fit_options(run, run_cmd.fit);
+  add_surface_options(run, run_cmd.map.surface);
+
   int threads = 0;
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
 
@@ -104,6 +143,12 @@ int main(int argc, char** argv) {
   try {
     if (*map) return run_map(map_cmd);
     if (*repair) return run_repair(in, out);
+    if (*fit) return run_fit(fit_cmd);
+    if (*iga) return run_iga_check(in, iga_levels, out);
+    if (*run) {
+      if (run_cmd.fit.iga_levels == 1) throw ballmap::InputError("", "--iga-levels must be 0 or >= 2");
+      return run_pipeline(run_cmd);
+    }
     if (*check) return run_check(in, surface);
     if (*info) return run_info(in, surface, json);
     if (*convert) return run_convert(in, out, surface);

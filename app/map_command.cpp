@@ -67,6 +67,13 @@ std::vector<double> finite_values(const Eigen::VectorXd& v) {
   return out;
 }
 
+// p95 of |log volume ratio| over the positively oriented tets: the flip repair's target measure.
+double p95_abs(const Eigen::VectorXd& log_ratio) {
+  std::vector<double> v = finite_values(log_ratio);
+  for (double& x : v) x = std::abs(x);
+  return describe(std::move(v)).p95;
+}
+
 void write_histograms(const std::string& dir, const std::string& model, const MapDistortion& harmonic,
                       const MapDistortion& omt) {
   std::filesystem::create_directories(dir);
@@ -110,7 +117,9 @@ int run_map(const MapCommand& cmd) {
       report["map"]["flipfix"] = flipfix_to_json(repair);
       report["map"]["before_repair"] = {{"inverted_tets", before_repair.inverted_tets},
                                         {"volume_distortion", stats_to_json(before_repair.volume)},
+                                        {"p95_abs_log_volume_ratio", p95_abs(before_repair.log_volume_ratio)},
                                         {"angle_distortion", stats_to_json(before_repair.angle)}};
+      report["map"]["p95_abs_log_volume_ratio"] = p95_abs(final_map.log_volume_ratio);
     }
     write_atomically(cmd.report, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
     std::cerr << "wrote " << cmd.report << "\n";
@@ -131,25 +140,32 @@ int run_map(const MapCommand& cmd) {
   return kExitOk;
 }
 
-int run_repair(const std::string& in, const std::string& out) {
+BallMeshFile load_ball_mesh(const std::string& in) {
   // The ball mesh itself may hold inverted tets (that is what is repaired): the checks apply
   // to the solid its 'source' array describes.
-  const MeshFile file = read_mesh(in);
-  const auto source_array = std::find_if(file.point_data.begin(), file.point_data.end(),
+  BallMeshFile b;
+  b.file = read_mesh(in);
+  const auto source_array = std::find_if(b.file.point_data.begin(), b.file.point_data.end(),
                                          [](const DataArray& a) { return a.name == "source"; });
-  if (source_array == file.point_data.end() || source_array->values.cols() != 3)
+  if (source_array == b.file.point_data.end() || source_array->values.cols() != 3)
     throw InputError(in, "has no 3-component point array 'source' (write the ball mesh with `ballmap map`)");
-  TetMesh solid{source_array->values, file.mesh.T};
-  const CheckResult check = check_mesh(solid, in + " (point array 'source')", CheckOptions{file.index_base});
-  if (check.reoriented || solid.num_vertices() != file.mesh.num_vertices())
+  b.input = source_array->values;
+  TetMesh solid{b.input, b.file.mesh.T};
+  const CheckResult check = check_mesh(solid, in + " (point array 'source')", CheckOptions{b.file.index_base});
+  if (check.reoriented || solid.num_vertices() != b.file.mesh.num_vertices())
     throw InputError(in, "the 'source' solid needed repairs (reorientation or unused vertices): not a ball mesh "
                          "written by `ballmap map`");
-  const TetMesh source = normalized(solid);
-  RowMatrixX3d ball = file.mesh.V;
-  const FlipRepairReport f = repair_flips(source, ball, boundary_vertices(boundary_faces(file.mesh.T)));
+  b.source = normalized(solid);
+  return b;
+}
+
+int run_repair(const std::string& in, const std::string& out) {
+  const BallMeshFile b = load_ball_mesh(in);
+  RowMatrixX3d ball = b.file.mesh.V;
+  const FlipRepairReport f = repair_flips(b.source, ball, boundary_vertices(boundary_faces(b.file.mesh.T)));
   print_repair(f);
-  MeshFile result = ball_mesh_file(TetMesh{ball, file.mesh.T}, source_array->values, nullptr, map_distortion(source, ball));
-  for (const DataArray& a : file.point_data)
+  MeshFile result = ball_mesh_file(TetMesh{ball, b.file.mesh.T}, b.input, nullptr, map_distortion(b.source, ball));
+  for (const DataArray& a : b.file.point_data)
     if (a.name != "source") result.point_data.push_back(a);
   write_mesh(out, result);
   std::cerr << "wrote " << out << "\n";

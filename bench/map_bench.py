@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: GPL-3.0-or-later
-# `make bench`: runs `ballmap map` on every ../shared/data/tets/*_L.mesh and writes one JSON
-# line per model (the report plus wall time and peak memory) and a Markdown table (with the
-# flip repair's counts and time) beside the paper's Table 1. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB]
+# `make bench`: runs `ballmap map` then `ballmap fit --iga-check 2` on every ../shared/data/tets/*_L.mesh
+# and writes one JSON line per model (the reports plus wall time and peak memory) and Markdown
+# tables: the map and flip repair beside the paper's Table 1, the repair's p95 ratio, the fit. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB]
 import argparse
 import glob
 import json
@@ -55,6 +55,16 @@ with open(lines_path, "w") as lines:
             rows.append({"model": name, "failed": err[-200:]})
             continue
         r = json.load(open(report))
+        # The spline of the inverse map and its Poisson check (two levels: a third costs minutes).
+        fit_report = os.path.join(args.out, name + "-fit.json")
+        t1 = time.perf_counter()
+        with open(log_path, "a") as log:
+            fit_code = subprocess.call([args.exe, "fit", os.path.join(args.out, name + ".vtu"), "-o",
+                                        os.path.join(args.out, name + ".xml"), "--report", fit_report,
+                                        "--iga-check", "2"], stdout=subprocess.DEVNULL, stderr=log)
+        if fit_code == 0:
+            r.update(json.load(open(fit_report)))
+            r["fit"]["wall_seconds"] = time.perf_counter() - t1
         r["model"] = name
         r["wall_seconds"] = wall
         r["peak_rss_mib"] = peak_mib
@@ -84,6 +94,25 @@ for r in rows:
         r["omt"]["newton_iterations"], r["omt"]["seconds"], r["omt"]["max_rel_cell_error"], r["omt"]["empty_cells"],
         r["map"]["inverted_tets"], repair, r["harmonic_map"]["volume_distortion"]["p95"], r["map"]["volume_distortion"]["p95"],
         r["wall_seconds"], "%.0f" % r["peak_rss_mib"], p))
+md += ["", "Flip repair: p95 |log volume ratio| of the map before → after the repair (ratio; target ≤ 1.1).", "",
+       "| model | before | after | ratio |", "|---|---|---|---|"]
+for r in rows:
+    if "failed" in r or "before_repair" not in r["map"]:
+        continue
+    b, a = r["map"]["before_repair"]["p95_abs_log_volume_ratio"], r["map"]["p95_abs_log_volume_ratio"]
+    md.append("| %s | %.3f | %.3f | %.2f |" % (r["model"], b, a, a / b))
+md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction) and iga-check (2 levels).", "",
+       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J | det J ≤ 0 points | iga L2 / H1 rate | iga s |",
+       "|---|---|---|---|---|---|---|---|---|---|"]
+for r in rows:
+    if "failed" in r or "fit" not in r:
+        continue
+    f, g = r["fit"], r.get("iga_check", {})
+    rates = ("%.2f / %.2f" % (g["l2_rates"][-1], g["h1_rates"][-1])) if g.get("l2_rates") else "–"
+    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f | %d | %s | %.0f |" % (
+        r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
+        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], f["nonpositive_jacobian_points"], rates,
+        g.get("seconds", 0)))
 table = os.path.join(args.out, "map.md")
 open(table, "w").write("\n".join(md) + "\n")
 print("\n".join(md))

@@ -157,6 +157,41 @@ for bad_args, what in [(["--morph", "1"], "--morph 1"), (["--sphere-method", "sp
     code, out, err = run("map", example, "-o", target, *bad_args)
     expect(code == 2 and not os.path.exists(target), "map with %s exits 2 and writes nothing" % what)
 
+# ballmap fit / iga-check / run: the spline volume of the inverse map, small so the test stays fast.
+spline = os.path.join(work, "ellipsoid.xml")
+fit_report = os.path.join(work, "fit.json")
+code, out, err = run("fit", ball, "-o", spline, "--elements", "4", "--mfem",
+                     os.path.join(work, "ellipsoid-mfem.mesh"), "--vts", os.path.join(work, "vts", "ellipsoid.pvd"),
+                     "--json", os.path.join(work, "ellipsoid-spline.json"), "--report", fit_report)
+fit = json.load(open(fit_report)).get("fit", {}) if os.path.exists(fit_report) else {}
+expect(code == 0 and os.path.exists(spline) and fit.get("patches") == 7 and fit.get("nonpositive_jacobian_points") == 0
+       and fit.get("min_det_j", 0) > 0, "fit writes a seven-patch spline with det J > 0: %s" % err.strip()[-300:])
+expect(all(os.path.exists(os.path.join(work, f)) for f in ["ellipsoid-mfem.mesh", "vts/ellipsoid.pvd",
+                                                            "ellipsoid-spline.json"]),
+       "fit --mfem --vts --json write their files")
+# This ellipsoid has 353 vertices: the gap between its ball polyhedron and the sphere is ~3% of
+# the volume, and the fit continues the boundary tets' maps into it.
+expect(0 < fit.get("boundary_rms_error_rel", 1) < 0.01 and abs(fit.get("volume_error_rel", 1)) < 0.05,
+       "the fitted ellipsoid's boundary is within 1%% and its volume within 5%%: %s" % {k: fit.get(k) for k in
+                                                                         ["boundary_rms_error_rel", "volume_error_rel"]})
+iga_report = os.path.join(work, "iga.json")
+code, out, err = run("iga-check", spline, "--levels", "2", "--report", iga_report)
+iga = json.load(open(iga_report)).get("iga_check", {}) if os.path.exists(iga_report) else {}
+expect(code == 0 and len(iga.get("l2_errors", [])) == 2 and iga["l2_errors"][1] < iga["l2_errors"][0],
+       "iga-check refines and the L2 error falls: %s" % err.strip()[-300:])
+code, out, err = run("iga-check", example, "--levels", "2")
+expect(code == 2 and example in err, "iga-check of a file that is not G+Smo XML exits 2 naming it")
+code, out, err = run("fit", plain, "-o", os.path.join(work, "no.xml"))
+expect(code == 2 and not os.path.exists(os.path.join(work, "no.xml")), "fit of a .vtu without 'source' exits 2")
+rundir = os.path.join(work, "run")
+code, out, err = run("run", example, "-o", rundir, "--elements", "2", "--iga-levels", "2")
+rep = json.load(open(os.path.join(rundir, "report.json"))) if os.path.exists(os.path.join(rundir, "report.json")) else {}
+expect(code == 0 and all(k in rep for k in ["omt", "map", "fit", "iga_check"]) and
+       all(os.path.exists(os.path.join(rundir, f)) for f in ["ball.vtu", "spline.xml", "spline-mfem.mesh", "spline.pvd",
+                                                            "distortion.svg"]),
+       "run writes ball.vtu, spline.xml, spline-mfem.mesh, spline.pvd, the histograms and one report: %s"
+       % err.strip()[-300:])
+
 if shared and os.path.isdir(os.path.join(shared, "bad")):
     for name in sorted(os.listdir(os.path.join(shared, "bad"))):
         if name == "FAULTS.txt":

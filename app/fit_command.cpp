@@ -1,0 +1,205 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `ballmap fit`, `ballmap iga-check` and `ballmap run`: the spline volume of the inverse map, its
+// verification by an isoparametric Poisson solve, and the whole pipeline into one folder.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ballmap/core/boundary.h"
+#include "ballmap/core/error.h"
+#include "ballmap/core/geometry.h"
+#include "ballmap/fit/boundary_error.h"
+#include "ballmap/fit/iga_poisson.h"
+#include "ballmap/fit/spline_fit.h"
+#include "ballmap/fit/spline_quality.h"
+#include "ballmap/io/atomic_write.h"
+#include "ballmap/io/gismo_xml.h"
+#include "ballmap/io/mfem_nurbs.h"
+#include "ballmap/io/spline_json.h"
+#include "ballmap/io/spline_vts.h"
+#include "commands.h"
+
+namespace ballmap::app {
+
+namespace {
+
+BallLayout parse_layout(const std::string& name) {
+  if (name == "seven") return BallLayout::seven;
+  if (name == "single") return BallLayout::single;
+  throw InputError("", "--layout must be 'seven' or 'single', not '" + name + "'");
+}
+
+int total_elements(const Multipatch& mp) {
+  int n = 0;
+  for (const TensorVolume& p : mp.patches) {
+    int e = 1;
+    for (int d = 0; d < 3; ++d) e *= static_cast<int>(p.bases[d].breakpoints().size()) - 1;
+    n += e;
+  }
+  return n;
+}
+
+nlohmann::json iga_to_json(const IgaCheck& c) {
+  return {{"levels", c.l2_errors.size()}, {"elements", c.elements},   {"dofs", c.dofs},
+          {"l2_errors", c.l2_errors},     {"h1_errors", c.h1_errors}, {"l2_rates", c.l2_rates},
+          {"h1_rates", c.h1_rates},       {"seconds", c.seconds}};
+}
+
+void print_iga(const IgaCheck& c) {
+  std::cerr << "[iga-check   ] level  elements     dofs   L2 error  rate    H1 error  rate\n";
+  for (size_t k = 0; k < c.l2_errors.size(); ++k) {
+    char line[160];
+    if (k == 0)
+      std::snprintf(line, sizeof line, "[iga-check   ] %5zu %9d %8d  %.3e   -     %.3e   -", k, c.elements[k], c.dofs[k],
+                    c.l2_errors[k], c.h1_errors[k]);
+    else
+      std::snprintf(line, sizeof line, "[iga-check   ] %5zu %9d %8d  %.3e  %4.2f   %.3e  %4.2f", k, c.elements[k],
+                    c.dofs[k], c.l2_errors[k], c.l2_rates[k - 1], c.h1_errors[k], c.h1_rates[k - 1]);
+    std::cerr << line << "\n";
+  }
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  write_atomically(path, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+  std::cerr << "wrote " << path << "\n";
+}
+
+// Fits, measures, exports; returns the report's "fit" object (and "iga_check" when asked).
+nlohmann::json fit_and_export(const FitCommand& cmd) {
+  const auto start = std::chrono::steady_clock::now();
+  const BallMeshFile b = load_ball_mesh(cmd.in);
+  if (cmd.degree < 1 || cmd.elements < 1) throw InputError("", "--degree and --elements must be >= 1");
+  FitOptions options;
+  options.layout = parse_layout(cmd.layout);
+  options.degree = cmd.degree;
+  options.elements = cmd.elements;
+  options.smoothing = cmd.smoothing;
+  // Where det J <= 0 somewhere, refit with a 10x stronger curvature penalty (at most twice) and
+  // keep the fit with the fewest such points: folds from sharp features of the sampled map are
+  // smoothed out, but too strong a penalty pulls the boundary in and can fold elsewhere.
+  const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
+  const Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
+  FitStats stats;
+  Multipatch spline;
+  SplineQuality q;
+  double smoothing = options.smoothing;
+  std::vector<double> tried;
+  for (int attempt = 0; attempt < 3; ++attempt, options.smoothing *= 10) {
+    FitStats s;
+    Multipatch m = fit_inverse_map(b.file.mesh, b.input, options, &s);
+    const SplineQuality sq = spline_quality(m, ball, volume);
+    tried.push_back(options.smoothing);
+    const long folds = sq.gauss.nonpositive + sq.uniform.nonpositive;
+    if (attempt == 0 || folds < q.gauss.nonpositive + q.uniform.nonpositive) {
+      spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing;
+    }
+    if (folds == 0 || options.smoothing == 0) break;
+    std::cerr << "[fit         ] det J <= 0 at " << folds << " points with smoothing " << options.smoothing << "\n";
+  }
+  const BoundaryError e = spline_boundary_error(spline, b.input, boundary_faces(b.file.mesh.T));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  nlohmann::json j = {{"layout", cmd.layout},
+                      {"degree", cmd.degree},
+                      {"elements", cmd.elements},
+                      {"patches", spline.patches.size()},
+                      {"smoothing", smoothing},
+                      {"smoothing_tried", tried},
+                      {"control_points", stats.control_points},
+                      {"samples", stats.samples},
+                      {"samples_outside_ball_mesh", stats.outside},
+                      {"sample_rms_error_rel", stats.rms_residual_rel},
+                      {"sample_max_error_rel", stats.max_residual_rel},
+                      {"min_det_j", std::min(q.gauss.min_det, q.uniform.min_det)},
+                      {"min_scaled_jacobian", std::min(q.gauss.min_scaled, q.uniform.min_scaled)},
+                      {"mean_scaled_jacobian", q.gauss.mean_scaled},
+                      {"nonpositive_jacobian_points", q.gauss.nonpositive + q.uniform.nonpositive},
+                      {"jacobian_points", q.gauss.points + q.uniform.points},
+                      {"det_j_ratio_cv", q.det_ratio_cv},
+                      {"boundary_rms_error_rel", e.rms_rel},
+                      {"boundary_max_error_rel", e.max_rel},
+                      {"boundary_samples", e.samples},
+                      {"volume_error_rel", q.volume_error_rel},
+                      {"seconds", seconds}};
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "[fit         ] %zu patches, %d control points, min det J %.3e, min scaled Jacobian %.3f, boundary "
+                "error rms %.3e max %.3e (of the diagonal), volume error %.2e, %.2f s",
+                spline.patches.size(), stats.control_points, j["min_det_j"].get<double>(),
+                j["min_scaled_jacobian"].get<double>(), e.rms_rel, e.max_rel, q.volume_error_rel, seconds);
+  std::cerr << line << "\n";
+  if (j["nonpositive_jacobian_points"].get<long>() > 0)
+    std::cerr << "warning: det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "
+              << j["jacobian_points"].get<long>() << " sampled points: the spline is not a valid IGA geometry\n";
+
+  write_gismo_xml(cmd.out, spline);
+  std::cerr << "wrote " << cmd.out << "\n";
+  if (!cmd.mfem.empty()) {
+    write_mfem_nurbs(cmd.mfem, spline);
+    std::cerr << "wrote " << cmd.mfem << "\n";
+  }
+  if (!cmd.vts.empty()) {
+    std::filesystem::create_directories(std::filesystem::path(cmd.vts).parent_path().empty()
+                                            ? std::filesystem::path(".")
+                                            : std::filesystem::path(cmd.vts).parent_path());
+    write_spline_vts(cmd.vts, spline);
+    std::cerr << "wrote " << cmd.vts << "\n";
+  }
+  if (!cmd.json.empty()) {
+    write_spline_json(cmd.json, spline);
+    std::cerr << "wrote " << cmd.json << "\n";
+  }
+  nlohmann::json out = {{"fit", j}};
+  if (cmd.iga_levels > 0) {
+    const IgaCheck c = iga_check(spline, cmd.iga_levels);
+    print_iga(c);
+    out["iga_check"] = iga_to_json(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_fit(const FitCommand& cmd) {
+  const nlohmann::json j = fit_and_export(cmd);
+  if (!cmd.report.empty()) write_json(cmd.report, j);
+  return kExitOk;
+}
+
+int run_iga_check(const std::string& in, int levels, const std::string& report) {
+  if (levels < 2) throw InputError("", "--levels must be >= 2 (a rate needs two levels)");
+  const Multipatch geometry = read_gismo_xml(in);
+  std::cerr << "[iga-check   ] " << in << ": " << geometry.patches.size() << " patches, " << total_elements(geometry)
+            << " elements; -Δu = f with u = e^x sin(y + z) (rescaled to the bounding box)\n";
+  const IgaCheck c = iga_check(geometry, levels);
+  print_iga(c);
+  if (!report.empty()) write_json(report, {{"iga_check", iga_to_json(c)}});
+  return kExitOk;
+}
+
+int run_pipeline(RunCommand cmd) {
+  const std::filesystem::path dir(cmd.dir);
+  std::filesystem::create_directories(dir);
+  cmd.map.out = (dir / "ball.vtu").string();
+  cmd.map.report = (dir / "report.json").string();
+  cmd.map.svg_dir = cmd.dir;
+  if (const int code = run_map(cmd.map); code != kExitOk) return code;
+  cmd.fit.in = cmd.map.out;
+  cmd.fit.out = (dir / "spline.xml").string();
+  cmd.fit.mfem = (dir / "spline-mfem.mesh").string();
+  cmd.fit.vts = (dir / "spline.pvd").string();
+  cmd.fit.json = (dir / "spline.json").string();
+  const nlohmann::json fit = fit_and_export(cmd.fit);
+  std::ifstream in(cmd.map.report);
+  nlohmann::json report = nlohmann::json::parse(in);
+  report.update(fit);
+  write_json(cmd.map.report, report);
+  return kExitOk;
+}
+
+}  // namespace ballmap::app
