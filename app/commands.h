@@ -55,7 +55,7 @@ int run_repair(const std::string& in, const std::string& out);
 // `ballmap fit BALL.vtu -o SPLINE.xml`: the B-spline volume of the inverse map (fit/), its
 // quality and accuracy, written as G+Smo XML and optionally MFEM, ParaView and JSON.
 struct FitCommand {
-  std::string in, out, mfem, vts, json, report;
+  std::string in, out, mfem, vts, json, vdb, report;
   std::string layout = "seven";
   int degree = 3, elements = 8;
   double smoothing = 1e-6;

@@ -13,6 +13,7 @@
 #include "ballmap/core/boundary.h"
 #include "ballmap/core/error.h"
 #include "ballmap/core/geometry.h"
+#include "ballmap/fit/ball_locator.h"
 #include "ballmap/fit/boundary_error.h"
 #include "ballmap/fit/iga_poisson.h"
 #include "ballmap/fit/spline_fit.h"
@@ -22,6 +23,7 @@
 #include "ballmap/io/mfem_nurbs.h"
 #include "ballmap/io/spline_json.h"
 #include "ballmap/io/spline_vts.h"
+#include "ballmap/io/vdb_writer.h"
 #include "commands.h"
 
 namespace ballmap::app {
@@ -62,6 +64,30 @@ void print_iga(const IgaCheck& c) {
                     c.dofs[k], c.l2_errors[k], c.l2_rates[k - 1], c.h1_errors[k], c.h1_rates[k - 1]);
     std::cerr << line << "\n";
   }
+}
+
+// The inverse map ball -> solid sampled at the nodes of a uniform n³ grid over [-1,1]³, active
+// inside the unit ball: the same sampling (point location, affine continuation into the gap
+// between polyhedron and sphere) as the fit's.
+SampledVectorField sampled_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, int n) {
+  SampledVectorField f;
+  f.origin = Eigen::Vector3d::Constant(-1);
+  f.voxel_size = 2.0 / (n - 1);
+  f.dims = {n, n, n};
+  RowMatrixX3d X(static_cast<long>(n) * n * n, 3);
+  f.active.resize(X.rows());
+  for (int k = 0, r = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i, ++r) {
+        X.row(r) = (f.origin + f.voxel_size * Eigen::Vector3d(i, j, k)).transpose();
+        f.active[r] = X.row(r).squaredNorm() <= 1;
+      }
+  BallLocation loc = BallLocator(ball).locate(X);
+  extrapolate_outside(ball, X, loc);
+  const Eigen::MatrixXd Y = barycentric_interpolate(ball.T, loc, source);
+  f.values.resize(X.rows());
+  for (long r = 0; r < X.rows(); ++r) f.values[r] = Y.row(r).transpose();
+  return f;
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
@@ -149,6 +175,10 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                                             : std::filesystem::path(cmd.vts).parent_path());
     write_spline_vts(cmd.vts, spline);
     std::cerr << "wrote " << cmd.vts << "\n";
+  }
+  if (!cmd.vdb.empty()) {
+    write_vdb_vector_grid(cmd.vdb, "inverse_map", sampled_inverse_map(b.file.mesh, b.input, 65));
+    std::cerr << "wrote " << cmd.vdb << "\n";
   }
   if (!cmd.json.empty()) {
     write_spline_json(cmd.json, spline);

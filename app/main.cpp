@@ -104,6 +104,8 @@ int main(int argc, char** argv) {
   fit->add_option("--mfem", fit_cmd.mfem, "also write an MFEM NURBS mesh (v1.0, patches)");
   fit->add_option("--vts", fit_cmd.vts, "also write ParaView files: this .pvd with per-patch .vts (detJ, scaled_jacobian)");
   fit->add_option("--json", fit_cmd.json, "also write the spline as JSON (knots, degrees, control points, topology)");
+  fit->add_option("--vdb", fit_cmd.vdb, "also write the sampled inverse map (ball -> solid, 65³ nodes over [-1,1]³, "
+                                       "active in the ball) as an OpenVDB Vec3DGrid 'inverse_map'");
   fit->add_option("--report", fit_cmd.report, "write the JSON report (fit quality and accuracy) here");
   fit->add_option("--iga-check", fit_cmd.iga_levels, "also run iga-check with this many levels (>= 2)")
       ->check(CLI::Range(2, 6));

@@ -162,13 +162,14 @@ spline = os.path.join(work, "ellipsoid.xml")
 fit_report = os.path.join(work, "fit.json")
 code, out, err = run("fit", ball, "-o", spline, "--elements", "4", "--mfem",
                      os.path.join(work, "ellipsoid-mfem.mesh"), "--vts", os.path.join(work, "vts", "ellipsoid.pvd"),
-                     "--json", os.path.join(work, "ellipsoid-spline.json"), "--report", fit_report)
+                     "--json", os.path.join(work, "ellipsoid-spline.json"), "--vdb", os.path.join(work, "ellipsoid.vdb"),
+                     "--report", fit_report)
 fit = json.load(open(fit_report)).get("fit", {}) if os.path.exists(fit_report) else {}
 expect(code == 0 and os.path.exists(spline) and fit.get("patches") == 7 and fit.get("nonpositive_jacobian_points") == 0
        and fit.get("min_det_j", 0) > 0, "fit writes a seven-patch spline with det J > 0: %s" % err.strip()[-300:])
 expect(all(os.path.exists(os.path.join(work, f)) for f in ["ellipsoid-mfem.mesh", "vts/ellipsoid.pvd",
-                                                            "ellipsoid-spline.json"]),
-       "fit --mfem --vts --json write their files")
+                                                            "ellipsoid-spline.json", "ellipsoid.vdb"]),
+       "fit --mfem --vts --json --vdb write their files")
 # This ellipsoid has 353 vertices: the gap between its ball polyhedron and the sphere is ~3% of
 # the volume, and the fit continues the boundary tets' maps into it.
 expect(0 < fit.get("boundary_rms_error_rel", 1) < 0.01 and abs(fit.get("volume_error_rel", 1)) < 0.05,
