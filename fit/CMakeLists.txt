@@ -16,6 +16,7 @@ add_library(ballmap_fit STATIC
   src/iga_basis.cpp
   src/iga_poisson.cpp
   src/iga_check.cpp
+  src/spline_untangle.cpp  # Garanzha et al.'s untangling of a fit (Ceres L-BFGS)
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # core: UnionFind. fit/ must not depend on io/ (io/ links fit/ for the G+Smo XML format).
@@ -26,3 +27,4 @@ target_link_libraries(ballmap_fit PRIVATE TBB::tbb)
 target_link_libraries(ballmap_fit PRIVATE CHOLMOD)
 # CGAL: the AABB tree of the input surface for the boundary error of a fit (boundary_error.cpp only).
 target_link_libraries(ballmap_fit PRIVATE CGAL::CGAL)
+target_link_libraries(ballmap_fit PRIVATE Ceres::ceres)  # spline_untangle.cpp

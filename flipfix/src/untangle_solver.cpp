@@ -10,6 +10,7 @@
 #include <ceres/gradient_problem_solver.h>
 
 #include "ball_region_manifold.h"
+#include "ballmap/core/foldover_free.h"
 #include "ballmap/flipfix/untangling_energy.h"
 
 namespace ballmap {
@@ -62,16 +63,8 @@ constexpr double kBarrierEps = 0;
 // L-BFGS stalls on the stiff energy: lion_vase_L kept 2 inverted tets that way.)
 constexpr double kInitialEps = 1;
 
-// Garanzha et al.'s continuation rule after a solve that left the region bad: with the energy
-// decrease σ = max(1 - E/E_prev, 0.1) and μ = (1 - σ) χ(D_min, ε), ε ← 2 sqrt(μ (μ - D_min)) if
-// D_min < μ, else 10⁻¹⁰. D_min: the smallest det over tets and triangles.
-double garanzha_eps(double eps, double e_before, double e_after, double d_min) {
-  const double sigma = std::max(1 - e_after / e_before, 0.1);
-  const double mu = (1 - sigma) * chi(d_min, eps);
-  return d_min < mu ? 2 * std::sqrt(mu * (mu - d_min)) : 1e-10;
-}
-
-// The faster schedule: the smaller of Garanzha's rule and their 2D listing's
+// The faster schedule: the smaller of Garanzha et al.'s rule (garanzha_eps, D_min the smallest det
+// over tets and triangles) and their 2D listing's
 // ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²), which drops ε as soon as the worst det nears 0.
 double fast_eps(double eps, double e_before, double e_after, double d_min) {
   const double d = std::min(d_min, 0.0);

@@ -10,31 +10,10 @@
 
 namespace ballmap {
 
-double chi(double D, double eps) {
-  const double s = std::sqrt(eps * eps + D * D);
-  // (D + s) / 2 = ε² / (2 (s - D)): the second form has no cancellation when D < 0.
-  return D >= 0 ? 0.5 * (D + s) : 0.5 * eps * eps / (s - D);
-}
-
-double chi_derivative(double D, double eps) { return 0.5 + 0.5 * D / std::sqrt(eps * eps + D * D); }
-
 Eigen::Vector3d UntanglingEnergy::position(const double* x, int local) const {
   if (local < region_.num_free) return Eigen::Vector3d(x[3 * local], x[3 * local + 1], x[3 * local + 2]);
   return region_.fixed.row(local - region_.num_free).transpose();
 }
-
-namespace {
-
-// Columns of the cofactor matrix of J: d det J / d J.
-Eigen::Matrix3d cofactor(const Eigen::Matrix3d& J) {
-  Eigen::Matrix3d C;
-  C.col(0) = J.col(1).cross(J.col(2));
-  C.col(1) = J.col(2).cross(J.col(0));
-  C.col(2) = J.col(0).cross(J.col(1));
-  return C;
-}
-
-}  // namespace
 
 double UntanglingEnergy::evaluate(const double* x, double* gradient) const {
   if (gradient) std::fill(gradient, gradient + num_parameters(), 0.0);
@@ -44,19 +23,9 @@ double UntanglingEnergy::evaluate(const double* x, double* gradient) const {
     const Eigen::Matrix<double, 4, 3>& G = region_.jacobian_operator[t];
     Eigen::Matrix<double, 3, 4> X;
     for (int i = 0; i < 4; ++i) X.col(i) = position(x, tet[i]);
-    const Eigen::Matrix3d J = X * G;
-    const double D = J.determinant();
-    const double c = chi(D, eps_), c23 = std::cbrt(c * c), dc = chi_derivative(D, eps_);
-    const double f = J.squaredNorm() / c23;  // shape: tr(JᵀJ) / χ^{2/3}
-    const double g = (D * D + 1) / c;        // volume: (det²J + 1) / χ
-    const double w = region_.target_volume[t];
-    energy += w * ((1 - theta_) * f + theta_ * g);
+    Eigen::Matrix3d dJ;
+    energy += foldover_free_energy(X * G, theta_, eps_, region_.target_volume[t], gradient ? &dJ : nullptr);
     if (!gradient) continue;
-    const Eigen::Matrix3d C = cofactor(J);
-    // dE/dJ = w [(1-θ) (2J / χ^{2/3} - (2/3) f χ' / χ C) + θ (2D - g χ') / χ C]
-    const Eigen::Matrix3d dJ =
-        w * ((1 - theta_) * (2.0 / c23) * J +
-             ((1 - theta_) * (-2.0 / 3.0) * f * dc / c + theta_ * (2 * D - g * dc) / c) * C);
     // J = X G, so dE/dX = dE/dJ Gᵀ.
     const Eigen::Matrix<double, 3, 4> dX = dJ * G.transpose();
     for (int i = 0; i < 4; ++i)

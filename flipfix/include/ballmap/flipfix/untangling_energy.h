@@ -3,14 +3,10 @@
 // code" (ACM TOG 2021), over one repair region, with a barrier on the sphere's triangles.
 #pragma once
 
+#include "ballmap/core/foldover_free.h"  // chi, foldover_free_energy
 #include "ballmap/flipfix/region.h"
 
 namespace ballmap {
-
-// χ(D, ε) = (D + sqrt(ε² + D²)) / 2, the regularized determinant of Garanzha et al., evaluated
-// without cancellation for D < 0, and its derivative dχ/dD = (1 + D / sqrt(ε² + D²)) / 2.
-double chi(double D, double eps);
-double chi_derivative(double D, double eps);
 
 // E_ε(x) = Σ_tets v_t [(1-θ) tr(JᵀJ) / χ(det J, ε)^{2/3} + θ (det²J + 1) / χ(det J, ε)]
 //        + Σ_triangles w θ (d² + 1) / χ(d, ε),   d = det(a, b, c) / face_det_scale,

@@ -1,0 +1,102 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// untangle_spline: the analytic gradient of its energy against finite differences, a folded
+// seven-patch ball made valid with its boundary and interfaces kept, a valid one left untouched.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "ballmap/fit/cubed_sphere.h"
+#include "ballmap/fit/jacobian_stats.h"
+#include "ballmap/fit/multipatch_dofs.h"
+#include "ballmap/fit/spline_untangle.h"
+
+namespace ballmap {
+namespace {
+
+// The exact seven-patch ball (degree 3, 3 elements per direction) with interior control point
+// (2, 2, 2) of the inner cube pushed far enough to fold it.
+Multipatch folded_ball() {
+  Multipatch mp = cubed_sphere_ball(3, 3);
+  TensorVolume& cube = mp.patches[0];
+  cube.control.row(cube.index(2, 2, 2)) += Eigen::RowVector3d(1.5, 0.5, 0.4);
+  return mp;
+}
+
+void expect_same_controls(const Multipatch& a, const Multipatch& b) {
+  ASSERT_EQ(a.patches.size(), b.patches.size());
+  for (size_t p = 0; p < a.patches.size(); ++p) EXPECT_TRUE(a.patches[p].control == b.patches[p].control) << "patch " << p;
+}
+
+TEST(SplineUntangle, GradientMatchesFiniteDifferences) {
+  const Multipatch ball = cubed_sphere_ball(3, 3);
+  Multipatch fit = folded_ball();
+  const double eps = 0.3;  // regularized: finite also where det J < 0
+  Eigen::VectorXd gradient;
+  spline_untangle_energy(fit, ball, eps, 0, &gradient);
+  const MultipatchDofs dofs = number_dofs(fit);
+  std::vector<int> unknown_dof;  // unknown -> global dof
+  for (int g = 0; g < dofs.count; ++g)
+    if (!dofs.on_boundary[g]) unknown_dof.push_back(g);
+  ASSERT_EQ(gradient.size(), 3 * static_cast<long>(unknown_dof.size()));
+  // Moves every copy of global dof g by t along coordinate d.
+  const auto shifted = [&](int g, int d, double t) {
+    Multipatch m = fit;
+    for (size_t p = 0; p < m.patches.size(); ++p)
+      for (int a = 0; a < m.patches[p].control.rows(); ++a)
+        if (dofs.global[p][a] == g) m.patches[p].control(a, d) += t;
+    return m;
+  };
+  const int pushed = dofs.global[0][fit.patches[0].index(2, 2, 2)];
+  std::vector<int> checked = {pushed, dofs.global[0][fit.patches[0].index(5, 2, 3)]};  // the folded point, an interface point
+  for (size_t u = 0; u < unknown_dof.size(); u += 97) checked.push_back(unknown_dof[u]);
+  const double h = 1e-6;
+  const double scale = gradient.cwiseAbs().maxCoeff();
+  for (int g : checked) {
+    const int u = static_cast<int>(std::lower_bound(unknown_dof.begin(), unknown_dof.end(), g) - unknown_dof.begin());
+    ASSERT_EQ(unknown_dof[u], g);
+    for (int d = 0; d < 3; ++d) {
+      const double fd = (spline_untangle_energy(shifted(g, d, h), ball, eps, 0, nullptr) -
+                         spline_untangle_energy(shifted(g, d, -h), ball, eps, 0, nullptr)) /
+                        (2 * h);
+      EXPECT_NEAR(gradient(3 * u + d), fd, 1e-6 * scale) << "dof " << g << " coordinate " << d;
+    }
+  }
+}
+
+TEST(SplineUntangle, UnfoldsAndKeepsBoundaryAndInterfaces) {
+  const Multipatch ball = cubed_sphere_ball(3, 3);
+  Multipatch fit = folded_ball();
+  const Multipatch before = fit;
+  ASSERT_GT(gauss_jacobian_stats(fit, 4).nonpositive, 0);
+  const SplineUntangleResult r = untangle_spline(fit, ball);
+  EXPECT_GT(r.nonpositive_before, 0);
+  EXPECT_LT(r.min_det_before, 0);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.nonpositive_after, 0);
+  EXPECT_GT(r.min_det_after, 0);
+  EXPECT_GT(r.lbfgs_iterations, 0);
+  EXPECT_EQ(gauss_jacobian_stats(fit, 4).nonpositive, 0);
+  const MultipatchDofs dofs = number_dofs(before);
+  for (size_t p = 0; p < fit.patches.size(); ++p)
+    for (int a = 0; a < fit.patches[p].control.rows(); ++a)
+      if (dofs.on_boundary[dofs.global[p][a]]) {
+        EXPECT_TRUE(fit.patches[p].control.row(a) == before.patches[p].control.row(a)) << "patch " << p << " point " << a;
+      }
+  EXPECT_EQ(build_multipatch(fit.patches, 0).interfaces.size(), 18u);
+}
+
+TEST(SplineUntangle, LeavesAValidSplineUntouched) {
+  const Multipatch ball = cubed_sphere_ball(3, 3);
+  Multipatch fit = ball;
+  const SplineUntangleResult r = untangle_spline(fit, ball);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.nonpositive_before, 0);
+  EXPECT_EQ(r.nonpositive_after, 0);
+  EXPECT_EQ(r.lbfgs_iterations, 0);
+  EXPECT_NEAR(r.min_det_before, 1, 0.5);  // D is relative: about 1 on the exact ball
+  expect_same_controls(fit, ball);
+}
+
+}  // namespace
+}  // namespace ballmap
