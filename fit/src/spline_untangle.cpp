@@ -71,45 +71,115 @@ struct PatchPoints {
   std::vector<int> free;                   // control index -> unknown (free dof) or -1 (fixed)
 };
 
-// Calls f(control index, ∂N/∂(u,v,w)) for the functions of V nonzero at Gauss point (i, j, k).
-template <class F>
-void for_each_function(const PatchPoints& P, const TensorVolume& V, int i, int j, int k, F&& f) {
-  const DirectionTable &tu = P.dirs[0], &tv = P.dirs[1], &tw = P.dirs[2];
-  for (int c = 0; c < tw.value.rows(); ++c)
-    for (int b = 0; b < tv.value.rows(); ++b) {
-      const double nv = tv.value(b, j), dv = tv.slope(b, j), nw = tw.value(c, k), dw = tw.slope(c, k);
-      for (int a = 0; a < tu.value.rows(); ++a) {
-        const double nu = tu.value(a, i), du = tu.slope(a, i);
-        f(V.index(tu.first[i] + a, tv.first[j] + b, tw.first[k] + c),
-          Eigen::Vector3d(du * nv * nw, nu * dv * nw, nu * nv * dw));
-      }
-    }
-}
-
 // E_ε of untangle_spline over the unknowns x (3 per free dof); the fixed control points are read
 // from the patches.
 class SplineEnergy {
  public:
-  SplineEnergy(const Multipatch& fit, const std::vector<PatchPoints>& points, int unknowns)
-      : fit_(fit), points_(points), unknowns_(unknowns) {}
+  SplineEnergy(const Multipatch& fit, const std::vector<PatchPoints>& points, int unknowns, int n)
+      : fit_(fit), points_(points), unknowns_(unknowns), n_(n) {}
 
   int num_parameters() const { return 3 * unknowns_; }
 
-  // Calls f(point index, J) with J = J_fit · normalize at every Gauss point of patch p.
+  // For every element of patch p, in order: J_fit at its n³ Gauss points by sum factorization over
+  // the tensor-product basis, then f(g, J, G) at each (g: point index, J = J_fit · normalize) which
+  // may set G = dE/dJ_fit (3 by 3; zero if not set); with grad non-null (controls by 3) the G are
+  // pulled back to the controls, grad += Σ_g G ∇N_a, by the same factorization transposed.
   template <class F>
-  void for_each_point(int p, const double* x, F&& f) const {
+  void for_each_element(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const {
     const PatchPoints& P = points_[p];
     const TensorVolume& V = fit_.patches[p];
-    const int nu = static_cast<int>(P.dirs[0].node.size()), nv = static_cast<int>(P.dirs[1].node.size());
-    const int nw = static_cast<int>(P.dirs[2].node.size());
-    for (int k = 0, g = 0; k < nw; ++k)
-      for (int j = 0; j < nv; ++j)
-        for (int i = 0; i < nu; ++i, ++g) {
-          Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
-          for_each_function(P, V, i, j, k, [&](int a, const Eigen::Vector3d& dN) {
-            J_fit += position(p, a, x) * dN.transpose();
-          });
-          f(g, i, j, k, J_fit * P.normalize[g]);
+    const DirectionTable &tu = P.dirs[0], &tv = P.dirs[1], &tw = P.dirs[2];
+    const int n = n_, m0 = static_cast<int>(tu.value.rows()), m1 = static_cast<int>(tv.value.rows());
+    const int m2 = static_cast<int>(tw.value.rows());
+    const int nu = static_cast<int>(tu.node.size()), nv = static_cast<int>(tv.node.size());
+    const int nw = static_cast<int>(tw.node.size());
+    using Vectors = std::vector<Eigen::Vector3d>;
+    Vectors local(m0 * m1 * m2), S0(n * m1 * m2), S1(n * m1 * m2), T00(n * n * m2), T01(n * n * m2), T10(n * n * m2);
+    std::vector<Eigen::Matrix3d> G(n * n * n);
+    for (int ek = 0; ek < nw; ek += n)
+      for (int ej = 0; ej < nv; ej += n)
+        for (int ei = 0; ei < nu; ei += n) {
+          const int f0 = tu.first[ei], f1 = tv.first[ej], f2 = tw.first[ek];
+          for (int c = 0; c < m2; ++c)
+            for (int b = 0; b < m1; ++b)
+              for (int a = 0; a < m0; ++a)
+                local[a + m0 * (b + m1 * c)] = controls.row(V.index(f0 + a, f1 + b, f2 + c)).transpose();
+          // S·(qi, b, c) = Σ_a (N, N')_a(u_qi) P_abc; T··(qi, qj, c) = Σ_b ...; J columns = Σ_c ...
+          for (int c = 0; c < m2; ++c)
+            for (int b = 0; b < m1; ++b)
+              for (int qi = 0; qi < n; ++qi) {
+                Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+                for (int a = 0; a < m0; ++a) {
+                  s0 += tu.value(a, ei + qi) * local[a + m0 * (b + m1 * c)];
+                  s1 += tu.slope(a, ei + qi) * local[a + m0 * (b + m1 * c)];
+                }
+                S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
+              }
+          for (int c = 0; c < m2; ++c)
+            for (int qj = 0; qj < n; ++qj)
+              for (int qi = 0; qi < n; ++qi) {
+                Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+                for (int b = 0; b < m1; ++b) {
+                  const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
+                  t00 += nb * S0[qi + n * (b + m1 * c)];
+                  t01 += db * S0[qi + n * (b + m1 * c)];
+                  t10 += nb * S1[qi + n * (b + m1 * c)];
+                }
+                const int t = qi + n * (qj + n * c);
+                T00[t] = t00, T01[t] = t01, T10[t] = t10;
+              }
+          for (int qk = 0; qk < n; ++qk)
+            for (int qj = 0; qj < n; ++qj)
+              for (int qi = 0; qi < n; ++qi) {
+                Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
+                for (int c = 0; c < m2; ++c) {
+                  const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
+                  const int t = qi + n * (qj + n * c);
+                  J_fit.col(0) += nc * T10[t];
+                  J_fit.col(1) += nc * T01[t];
+                  J_fit.col(2) += dc * T00[t];
+                }
+                const int g = (ei + qi) + nu * ((ej + qj) + nv * (ek + qk));
+                Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
+                Gq.setZero();
+                f(g, J_fit * P.normalize[g], Gq);
+              }
+          if (!grad) continue;
+          // The transpose: T··(qi, qj, c) = Σ_qk (N, N')_c(w_qk) G columns, S·(qi, b, c) = Σ_qj ..., then Σ_qi.
+          for (int c = 0; c < m2; ++c)
+            for (int qj = 0; qj < n; ++qj)
+              for (int qi = 0; qi < n; ++qi) {
+                Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+                for (int qk = 0; qk < n; ++qk) {
+                  const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
+                  const Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
+                  t10 += nc * Gq.col(0);
+                  t01 += nc * Gq.col(1);
+                  t00 += dc * Gq.col(2);
+                }
+                const int t = qi + n * (qj + n * c);
+                T00[t] = t00, T01[t] = t01, T10[t] = t10;
+              }
+          for (int c = 0; c < m2; ++c)
+            for (int b = 0; b < m1; ++b)
+              for (int qi = 0; qi < n; ++qi) {
+                Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+                for (int qj = 0; qj < n; ++qj) {
+                  const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
+                  const int t = qi + n * (qj + n * c);
+                  s0 += nb * T00[t] + db * T01[t];
+                  s1 += nb * T10[t];
+                }
+                S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
+              }
+          for (int c = 0; c < m2; ++c)
+            for (int b = 0; b < m1; ++b)
+              for (int a = 0; a < m0; ++a) {
+                Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+                for (int qi = 0; qi < n; ++qi)
+                  sum += tu.value(a, ei + qi) * S0[qi + n * (b + m1 * c)] + tu.slope(a, ei + qi) * S1[qi + n * (b + m1 * c)];
+                grad->row(V.index(f0 + a, f1 + b, f2 + c)) += sum.transpose();
+              }
         }
   }
 
@@ -118,26 +188,25 @@ class SplineEnergy {
   double evaluate(const double* x, double eps, double* gradient) const {
     const int n = static_cast<int>(points_.size());
     std::vector<double> energy(n, 0.0);
-    std::vector<Eigen::VectorXd> grad(gradient ? n : 0);
+    std::vector<Eigen::MatrixX3d> grad(gradient ? n : 0);
     tbb::parallel_for(0, n, [&](int p) {
       const PatchPoints& P = points_[p];
-      if (gradient) grad[p].setZero(num_parameters());
-      for_each_point(p, x, [&](int g, int i, int j, int k, const Eigen::Matrix3d& J) {
-        Eigen::Matrix3d dJ;
-        energy[p] += foldover_free_energy(J, kTheta, eps, P.weight[g], gradient ? &dJ : nullptr);
-        if (!gradient) return;
-        const Eigen::Matrix3d dJ_fit = dJ * P.normalize[g].transpose();  // J = J_fit · normalize
-        for_each_function(P, fit_.patches[p], i, j, k, [&](int a, const Eigen::Vector3d& dN) {
-          if (P.free[a] >= 0) grad[p].segment<3>(3 * P.free[a]) += dJ_fit * dN;  // J_fit = Σ P_a dNᵀ
-        });
-      });
+      if (gradient) grad[p].setZero(fit_.patches[p].control.rows(), 3);
+      for_each_element(p, controls(p, x), gradient ? &grad[p] : nullptr,
+                       [&](int g, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
+                         Eigen::Matrix3d dJ;
+                         energy[p] += foldover_free_energy(J, kTheta, eps, P.weight[g], gradient ? &dJ : nullptr);
+                         if (gradient) dJ_fit = dJ * P.normalize[g].transpose();  // J = J_fit · normalize
+                       });
     });
     double total = 0;
     for (int p = 0; p < n; ++p) total += energy[p];
     if (gradient) {
-      Eigen::Map<Eigen::VectorXd> G(gradient, num_parameters());
-      G.setZero();
-      for (int p = 0; p < n; ++p) G += grad[p];
+      std::fill(gradient, gradient + num_parameters(), 0.0);
+      for (int p = 0; p < n; ++p)
+        for (int a = 0; a < grad[p].rows(); ++a)
+          if (points_[p].free[a] >= 0)
+            for (int d = 0; d < 3; ++d) gradient[3 * points_[p].free[a] + d] += grad[p](a, d);
     }
     return total;
   }
@@ -147,7 +216,7 @@ class SplineEnergy {
     long nonpositive = 0;
     double min_det = std::numeric_limits<double>::infinity();
     for (int p = 0; p < static_cast<int>(points_.size()); ++p)
-      for_each_point(p, x, [&](int, int, int, int, const Eigen::Matrix3d& J) {
+      for_each_element(p, controls(p, x), nullptr, [&](int, const Eigen::Matrix3d& J, Eigen::Matrix3d&) {
         const double D = J.determinant();
         min_det = std::min(min_det, D);
         if (D <= 0) ++nonpositive;
@@ -156,15 +225,17 @@ class SplineEnergy {
   }
 
  private:
-  Eigen::Vector3d position(int p, int a, const double* x) const {
-    const int f = points_[p].free[a];
-    if (f >= 0) return Eigen::Vector3d(x[3 * f], x[3 * f + 1], x[3 * f + 2]);
-    return fit_.patches[p].control.row(a).transpose();
+  // Patch p's control points (controls by 3): the fixed ones from the patch, the free ones from x.
+  Eigen::MatrixX3d controls(int p, const double* x) const {
+    Eigen::MatrixX3d C = fit_.patches[p].control;
+    for (int a = 0; a < C.rows(); ++a)
+      if (const int f = points_[p].free[a]; f >= 0) C.row(a) << x[3 * f], x[3 * f + 1], x[3 * f + 2];
+    return C;
   }
 
   const Multipatch& fit_;
   const std::vector<PatchPoints>& points_;
-  int unknowns_;
+  int unknowns_, n_;
 };
 
 // E_ε as a Ceres first-order function; a non-finite value is a failed evaluation (the line
@@ -193,6 +264,7 @@ bool same_bases(const TensorVolume& a, const TensorVolume& b) {
 // unknowns: the interior global dofs in global order; x (3 unknowns) from their first copies.
 struct UntangleSetup {
   std::vector<PatchPoints> points;
+  int n = 0;  // Gauss points per element direction
   int unknowns = 0;
   std::vector<double> x;
 };
@@ -207,6 +279,7 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
   if (n <= 0)
     for (const BSplineBasis& b : fit.patches[0].bases) n = std::max(n, b.degree() + 1);
   UntangleSetup s;
+  s.n = n;
   const MultipatchDofs dofs = number_dofs(fit);
   std::vector<int> unknown(dofs.count, -1);  // global dof -> unknown
   for (int g = 0; g < dofs.count; ++g)
@@ -251,7 +324,7 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
 double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int gauss_points_per_direction,
                               Eigen::VectorXd* gradient) {
   const UntangleSetup s = untangle_setup(fit, ball, gauss_points_per_direction);
-  const SplineEnergy energy(fit, s.points, s.unknowns);
+  const SplineEnergy energy(fit, s.points, s.unknowns, s.n);
   if (gradient) gradient->resize(energy.num_parameters());
   return energy.evaluate(s.x.data(), eps, gradient ? gradient->data() : nullptr);
 }
@@ -264,7 +337,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   const std::vector<PatchPoints>& points = setup.points;
   const int unknowns = setup.unknowns, n_patches = static_cast<int>(points.size());
   std::vector<double>& x = setup.x;
-  const SplineEnergy energy(fit, points, unknowns);
+  const SplineEnergy energy(fit, points, unknowns, setup.n);
   SplineUntangleResult r;
   r.free_control_points = unknowns;
   for (const PatchPoints& P : points) r.points += static_cast<long>(P.weight.size());

@@ -36,6 +36,8 @@ struct SplineUntangleResult {
 // is kept. Within time_limit_seconds (checked between and inside L-BFGS solves). A spline with
 // every D > 0 is returned untouched; if no state with every D > 0 is found, the final one is
 // written back if it has fewer points with D <= 0 than the input, else fit is left unchanged. fit and ball: the same bases patch by patch (a fit and its ball layout).
+// det J > 0 is enforced at these Gauss points only: a denser sample may still find det J <= 0
+// (fandisk fitted with smoothing 0: 198 -> 0 at 4³ points per element, 409 -> 19 at 5³).
 // Throws std::invalid_argument on mismatched multipatches or det J_ball <= 0 at a Gauss point.
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction = 0,
                                      double time_limit_seconds = 60);
