@@ -57,6 +57,7 @@ int run_repair(const std::string& in, const std::string& out);
 struct FitCommand {
   std::string in, out, mfem, vts, json, vdb, report;
   std::string layout = "seven";
+  std::string map = "omt";  // the ball positions fitted: "omt" (the points) or "harmonic" (point array)
   int degree = 3, elements = 8;
   double smoothing = 1e-6;
   int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `ballmap fit`, `ballmap iga-check` and `ballmap run`: the spline volume of the inverse map, its
 // verification by an isoparametric Poisson solve, and the whole pipeline into one folder.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "ballmap/fit/iga_poisson.h"
 #include "ballmap/fit/spline_fit.h"
 #include "ballmap/fit/spline_quality.h"
+#include "ballmap/fit/spline_untangle.h"
 #include "ballmap/io/atomic_write.h"
 #include "ballmap/io/gismo_xml.h"
 #include "ballmap/io/mfem_nurbs.h"
@@ -98,7 +100,14 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 // Fits, measures, exports; returns the report's "fit" object (and "iga_check" when asked).
 nlohmann::json fit_and_export(const FitCommand& cmd) {
   const auto start = std::chrono::steady_clock::now();
-  const BallMeshFile b = load_ball_mesh(cmd.in);
+  BallMeshFile b = load_ball_mesh(cmd.in);
+  if (cmd.map == "harmonic") {  // the paper's promised study: fit the harmonic map instead of the OMT map
+    const auto h = std::find_if(b.file.point_data.begin(), b.file.point_data.end(),
+                                [](const DataArray& a) { return a.name == "harmonic" && a.values.cols() == 3; });
+    if (h == b.file.point_data.end())
+      throw InputError(cmd.in, "has no 3-component point array 'harmonic' (written by `ballmap map`) for --map harmonic");
+    b.file.mesh.V = h->values;
+  }
   if (cmd.degree < 1 || cmd.elements < 1) throw InputError("", "--degree and --elements must be >= 1");
   FitOptions options;
   options.layout = parse_layout(cmd.layout);
@@ -127,10 +136,26 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     if (folds == 0 || options.smoothing == 0) break;
     std::cerr << "[fit         ] det J <= 0 at " << folds << " points with smoothing " << options.smoothing << "\n";
   }
+  // Still folded: Ceres untangling of the interior control points (boundary fixed), kept only if
+  // it leaves fewer points with det J <= 0 over both samples.
+  nlohmann::json untangle = nullptr;
+  if (const long folds = q.gauss.nonpositive + q.uniform.nonpositive; folds > 0) {
+    Multipatch untangled = spline;
+    const SplineUntangleResult u = untangle_spline(untangled, ball);
+    const SplineQuality uq = spline_quality(untangled, ball, volume);
+    const long after = uq.gauss.nonpositive + uq.uniform.nonpositive;
+    std::cerr << "[fit         ] untangling: det J <= 0 at " << folds << " -> " << after << " points, " << u.seconds
+              << " s\n";
+    untangle = {{"nonpositive_before", folds},       {"nonpositive_after", after},
+                {"gauss_success", u.success},        {"lbfgs_iterations", u.lbfgs_iterations},
+                {"seconds", u.seconds},              {"kept", after < folds}};
+    if (after < folds) spline = std::move(untangled), q = uq;
+  }
   const BoundaryError e = spline_boundary_error(spline, b.input, boundary_faces(b.file.mesh.T));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  nlohmann::json j = {{"layout", cmd.layout},
+  nlohmann::json j = {{"map", cmd.map},
+                      {"layout", cmd.layout},
                       {"degree", cmd.degree},
                       {"elements", cmd.elements},
                       {"patches", spline.patches.size()},
@@ -151,6 +176,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                       {"boundary_max_error_rel", e.max_rel},
                       {"boundary_samples", e.samples},
                       {"volume_error_rel", q.volume_error_rel},
+                      {"untangle", untangle},
                       {"seconds", seconds}};
   char line[256];
   std::snprintf(line, sizeof line,

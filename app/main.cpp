@@ -106,6 +106,9 @@ int main(int argc, char** argv) {
   fit->add_option("--json", fit_cmd.json, "also write the spline as JSON (knots, degrees, control points, topology)");
   fit->add_option("--vdb", fit_cmd.vdb, "also write the sampled inverse map (ball -> solid, 65³ nodes over [-1,1]³, "
                                        "active in the ball) as an OpenVDB Vec3DGrid 'inverse_map'");
+  fit->add_option("--map", fit_cmd.map, "the map to fit: omt (default, the ball mesh's points) or harmonic (its point "
+                                       "array 'harmonic': the map before OMT, for comparison)")
+      ->check(CLI::IsMember({"omt", "harmonic"}));
   fit->add_option("--report", fit_cmd.report, "write the JSON report (fit quality and accuracy) here");
   fit->add_option("--iga-check", fit_cmd.iga_levels, "also run iga-check with this many levels (>= 2)")
       ->check(CLI::Range(2, 6));

@@ -65,6 +65,13 @@ with open(lines_path, "w") as lines:
         if fit_code == 0:
             r.update(json.load(open(fit_report)))
             r["fit"]["wall_seconds"] = time.perf_counter() - t1
+        # The same layout and control points on the harmonic map: the paper's promised comparison.
+        harmonic_report = os.path.join(args.out, name + "-fit-harmonic.json")
+        with open(log_path, "a") as log:
+            if subprocess.call([args.exe, "fit", os.path.join(args.out, name + ".vtu"), "-o",
+                                os.path.join(args.out, name + "-harmonic.xml"), "--map", "harmonic", "--report",
+                                harmonic_report], stdout=subprocess.DEVNULL, stderr=log) == 0:
+                r["fit_harmonic"] = json.load(open(harmonic_report))["fit"]
         r["model"] = name
         r["wall_seconds"] = wall
         r["peak_rss_mib"] = peak_mib
@@ -113,6 +120,17 @@ for r in rows:
         r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
         f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], f["nonpositive_jacobian_points"], rates,
         g.get("seconds", 0)))
+md += ["", "Fitting the harmonic map vs the OMT map (same layout and control points).", "",
+       "| model | boundary rms harmonic / OMT | boundary max harmonic / OMT | volume error harmonic / OMT | min scaled J harmonic / OMT | det J ≤ 0 points harmonic / OMT |",
+       "|---|---|---|---|---|---|"]
+for r in rows:
+    if "failed" in r or "fit" not in r or "fit_harmonic" not in r:
+        continue
+    h, o = r["fit_harmonic"], r["fit"]
+    md.append("| %s | %.2e / %.2e | %.2e / %.2e | %.1e / %.1e | %.3f / %.3f | %d / %d |" % (
+        r["model"], h["boundary_rms_error_rel"], o["boundary_rms_error_rel"], h["boundary_max_error_rel"],
+        o["boundary_max_error_rel"], h["volume_error_rel"], o["volume_error_rel"], h["min_scaled_jacobian"],
+        o["min_scaled_jacobian"], h["nonpositive_jacobian_points"], o["nonpositive_jacobian_points"]))
 table = os.path.join(args.out, "map.md")
 open(table, "w").write("\n".join(md) + "\n")
 print("\n".join(md))

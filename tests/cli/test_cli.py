@@ -175,6 +175,12 @@ expect(all(os.path.exists(os.path.join(work, f)) for f in ["ellipsoid-mfem.mesh"
 expect(0 < fit.get("boundary_rms_error_rel", 1) < 0.01 and abs(fit.get("volume_error_rel", 1)) < 0.05,
        "the fitted ellipsoid's boundary is within 1%% and its volume within 5%%: %s" % {k: fit.get(k) for k in
                                                                          ["boundary_rms_error_rel", "volume_error_rel"]})
+harmonic_report = os.path.join(work, "fit-harmonic.json")
+code, out, err = run("fit", ball, "-o", os.path.join(work, "harmonic.xml"), "--elements", "4", "--map", "harmonic",
+                     "--report", harmonic_report)
+hfit = json.load(open(harmonic_report)).get("fit", {}) if os.path.exists(harmonic_report) else {}
+expect(code == 0 and hfit.get("map") == "harmonic" and hfit.get("boundary_rms_error_rel") != fit.get("boundary_rms_error_rel"),
+       "fit --map harmonic fits the harmonic image: %s" % err.strip()[-200:])
 iga_report = os.path.join(work, "iga.json")
 code, out, err = run("iga-check", spline, "--levels", "2", "--report", iga_report)
 iga = json.load(open(iga_report)).get("iga_check", {}) if os.path.exists(iga_report) else {}
