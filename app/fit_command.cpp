@@ -20,13 +20,13 @@
 #include "ballmap/fit/spline_fit.h"
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"
-#include "ballmap/io/atomic_write.h"
 #include "ballmap/io/gismo_xml.h"
 #include "ballmap/io/mfem_nurbs.h"
 #include "ballmap/io/spline_json.h"
 #include "ballmap/io/spline_vts.h"
 #include "ballmap/io/vdb_writer.h"
 #include "commands.h"
+#include "map_report.h"
 
 namespace ballmap::app {
 
@@ -36,16 +36,6 @@ BallLayout parse_layout(const std::string& name) {
   if (name == "seven") return BallLayout::seven;
   if (name == "single") return BallLayout::single;
   throw InputError("", "--layout must be 'seven' or 'single', not '" + name + "'");
-}
-
-int total_elements(const Multipatch& mp) {
-  int n = 0;
-  for (const TensorVolume& p : mp.patches) {
-    int e = 1;
-    for (int d = 0; d < 3; ++d) e *= static_cast<int>(p.bases[d].breakpoints().size()) - 1;
-    n += e;
-  }
-  return n;
 }
 
 nlohmann::json iga_to_json(const IgaCheck& c) {
@@ -90,11 +80,6 @@ SampledVectorField sampled_inverse_map(const TetMesh& ball, const RowMatrixX3d& 
   f.values.resize(X.rows());
   for (long r = 0; r < X.rows(); ++r) f.values[r] = Y.row(r).transpose();
   return f;
-}
-
-void write_json(const std::string& path, const nlohmann::json& j) {
-  write_atomically(path, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
-  std::cerr << "wrote " << path << "\n";
 }
 
 // Fits, measures, exports; returns the report's "fit" object (and "iga_check" when asked).
@@ -223,18 +208,18 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
 
 int run_fit(const FitCommand& cmd) {
   const nlohmann::json j = fit_and_export(cmd);
-  if (!cmd.report.empty()) write_json(cmd.report, j);
+  if (!cmd.report.empty()) write_report(cmd.report, j);
   return kExitOk;
 }
 
 int run_iga_check(const std::string& in, int levels, const std::string& report) {
   if (levels < 2) throw InputError("", "--levels must be >= 2 (a rate needs two levels)");
   const Multipatch geometry = read_gismo_xml(in);
-  std::cerr << "[iga-check   ] " << in << ": " << geometry.patches.size() << " patches, " << total_elements(geometry)
+  std::cerr << "[iga-check   ] " << in << ": " << geometry.patches.size() << " patches, " << element_count(geometry)
             << " elements; -Δu = f with u = e^x sin(y + z) (rescaled to the bounding box)\n";
   const IgaCheck c = iga_check(geometry, levels);
   print_iga(c);
-  if (!report.empty()) write_json(report, {{"iga_check", iga_to_json(c)}});
+  if (!report.empty()) write_report(report, {{"iga_check", iga_to_json(c)}});
   return kExitOk;
 }
 
@@ -254,7 +239,7 @@ int run_pipeline(RunCommand cmd) {
   std::ifstream in(cmd.map.report);
   nlohmann::json report = nlohmann::json::parse(in);
   report.update(fit);
-  write_json(cmd.map.report, report);
+  write_report(cmd.map.report, report);
   return kExitOk;
 }
 

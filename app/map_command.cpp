@@ -11,7 +11,6 @@
 #include "ballmap/core/normalize.h"
 #include "ballmap/core/check.h"
 #include "ballmap/core/error.h"
-#include "ballmap/io/atomic_write.h"
 #include "ballmap/flipfix/flip_repair.h"
 #include "ballmap/io/morph.h"
 #include "ballmap/io/svg_histogram.h"
@@ -121,8 +120,7 @@ int run_map(const MapCommand& cmd) {
                                         {"angle_distortion", stats_to_json(before_repair.angle)}};
       report["map"]["p95_abs_log_volume_ratio"] = p95_abs(final_map.log_volume_ratio);
     }
-    write_atomically(cmd.report, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
-    std::cerr << "wrote " << cmd.report << "\n";
+    write_report(cmd.report, report);
   }
   if (!cmd.svg_dir.empty()) {
     write_histograms(cmd.svg_dir, std::filesystem::path(cmd.in).stem().string(), harmonic, final_map);

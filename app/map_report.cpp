@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "map_report.h"
 
+#include <iostream>
+
+#include "ballmap/io/atomic_write.h"
+
 namespace ballmap::app {
 
 nlohmann::json stats_to_json(const DistributionStats& s) {
@@ -68,6 +72,11 @@ nlohmann::json flipfix_to_json(const FlipRepairReport& f) {
           {"seconds", f.seconds},
           {"volume_distortion_before", stats_to_json(f.volume_before)},
           {"volume_distortion_after", stats_to_json(f.volume_after)}};
+}
+
+void write_report(const std::string& path, const nlohmann::json& report) {
+  write_atomically(path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+  std::cerr << "wrote " << path << "\n";
 }
 
 }  // namespace ballmap::app

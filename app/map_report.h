@@ -3,6 +3,8 @@
 // and the distortion of the harmonic and the final map (§5.4).
 #pragma once
 
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "ballmap/core/distortion.h"
@@ -19,5 +21,8 @@ nlohmann::json map_report(const BallMapResult& r, const MapDistortion& harmonic,
 // The "flipfix" object: counts before/after, clusters, rings, vertices, time, distortion of
 // the repaired regions before and after.
 nlohmann::json flipfix_to_json(const FlipRepairReport& f);
+
+// Writes a report (map, fit, iga-check) as indented JSON, atomically, and says so on stderr.
+void write_report(const std::string& path, const nlohmann::json& report);
 
 }  // namespace ballmap::app

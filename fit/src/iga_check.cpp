@@ -92,13 +92,7 @@ IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSol
       for (TensorVolume& V : mp.patches) V.refine_uniform();
     const PoissonSolution s = solve_poisson(mp, exact.f, exact.u);
     const PoissonErrors e = poisson_errors(mp, s, exact);
-    int elements = 0;
-    for (const TensorVolume& V : mp.patches) {
-      int m = 1;
-      for (int d = 0; d < 3; ++d) m *= static_cast<int>(V.bases[d].breakpoints().size()) - 1;
-      elements += m;
-    }
-    r.elements.push_back(elements);
+    r.elements.push_back(element_count(mp));
     r.dofs.push_back(s.dofs.count);
     r.l2_errors.push_back(e.l2_rel());
     r.h1_errors.push_back(e.h1_rel());

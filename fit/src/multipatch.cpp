@@ -169,4 +169,14 @@ Multipatch build_multipatch(std::vector<TensorVolume> patches, double tol) {
   return mp;
 }
 
+int element_count(const Multipatch& mp) {
+  int n = 0;
+  for (const TensorVolume& V : mp.patches) {
+    int m = 1;
+    for (int d = 0; d < 3; ++d) m *= static_cast<int>(V.bases[d].breakpoints().size()) - 1;
+    n += m;
+  }
+  return n;
+}
+
 }  // namespace ballmap

@@ -49,6 +49,9 @@ struct Multipatch {
 // side matches more than one other side.
 Multipatch build_multipatch(std::vector<TensorVolume> patches, double tol = 0);
 
+// Elements over all patches: the product of each patch's non-empty knot spans per direction.
+int element_count(const Multipatch& mp);
+
 // Index into patch.control of the control point at position (a, b) of the side's net, where a
 // runs along the side's first tangential direction and b along its second (in increasing order
 // of direction: a side fixing u has tangential directions v, w).
