@@ -14,7 +14,6 @@
 #include "ballmap/core/boundary.h"
 #include "ballmap/core/error.h"
 #include "ballmap/core/geometry.h"
-#include "ballmap/fit/ball_locator.h"
 #include "ballmap/fit/boundary_error.h"
 #include "ballmap/fit/iga_poisson.h"
 #include "ballmap/fit/spline_fit.h"
@@ -59,26 +58,27 @@ void print_iga(const IgaCheck& c) {
 }
 
 // The inverse map ball -> solid sampled at the nodes of a uniform n³ grid over [-1,1]³, active
-// inside the unit ball: the same sampling (point location, affine continuation into the gap
-// between polyhedron and sphere) as the fit's.
+// (and evaluated, by inverse_map_at as the fit's samples) inside the unit ball, zero outside.
 SampledVectorField sampled_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, int n) {
   SampledVectorField f;
   f.origin = Eigen::Vector3d::Constant(-1);
   f.voxel_size = 2.0 / (n - 1);
   f.dims = {n, n, n};
-  RowMatrixX3d X(static_cast<long>(n) * n * n, 3);
-  f.active.resize(X.rows());
+  const long nodes = static_cast<long>(n) * n * n;
+  f.active.resize(nodes);
+  std::vector<long> inside;
   for (int k = 0, r = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i, ++r) {
-        X.row(r) = (f.origin + f.voxel_size * Eigen::Vector3d(i, j, k)).transpose();
-        f.active[r] = X.row(r).squaredNorm() <= 1;
-      }
-  BallLocation loc = BallLocator(ball).locate(X);
-  extrapolate_outside(ball, X, loc);
-  const Eigen::MatrixXd Y = barycentric_interpolate(ball.T, loc, source);
-  f.values.resize(X.rows());
-  for (long r = 0; r < X.rows(); ++r) f.values[r] = Y.row(r).transpose();
+      for (int i = 0; i < n; ++i, ++r)
+        if ((f.active[r] = (f.origin + f.voxel_size * Eigen::Vector3d(i, j, k)).squaredNorm() <= 1)) inside.push_back(r);
+  RowMatrixX3d X(inside.size(), 3);
+  for (size_t m = 0; m < inside.size(); ++m) {
+    const long r = inside[m];
+    X.row(m) = (f.origin + f.voxel_size * Eigen::Vector3d(r % n, r / n % n, r / (static_cast<long>(n) * n))).transpose();
+  }
+  const RowMatrixX3d Y = inverse_map_at(ball, source, X);
+  f.values.assign(nodes, Eigen::Vector3d::Zero());
+  for (size_t m = 0; m < inside.size(); ++m) f.values[inside[m]] = Y.row(m).transpose();
   return f;
 }
 

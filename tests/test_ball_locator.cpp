@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Point location in a ball mesh: tet centroids, random points, exact linear interpolation, and
-// points between the polyhedral boundary and the sphere located on the boundary.
+// points beyond the polyhedron located on its boundary, and the radial pull of the ball onto it.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -112,28 +112,50 @@ TEST(BallLocator, PointsBetweenPolyhedronAndSphereGoToTheClosestBoundaryPoint) {
   }
 }
 
-TEST(BallLocator, ExtrapolationContinuesTheBoundaryTetsAffineMap) {
+TEST(BallLocator, RadialPullMapsTheSphereOntoThePolyhedronMonotonically) {
   const TetMesh m = ballmap::testing::radial_ball(6);
+  const BallLocator locator(m);
   const RowMatrixX3i B = boundary_faces(m.T);
-  RowMatrixX3d X(B.rows() + 1, 3);
-  for (int f = 0; f < B.rows(); ++f)
-    X.row(f) = (0.9999 * (m.V.row(B(f, 0)) + m.V.row(B(f, 1)) + m.V.row(B(f, 2))).normalized());
-  X.row(B.rows()) << 0.1, -0.2, 0.3;  // inside: left alone
-  BallLocation loc = BallLocator(m).locate(X);
-  const BallLocation clamped = loc;
-  extrapolate_outside(m, X, loc);
-  // Affine coordinates reproduce the point itself, so a linear function of the ball is
-  // continued exactly; the opposite vertex's coordinate is negative (beyond the triangle).
-  Eigen::MatrixXd linear(m.num_vertices(), 1);
-  for (int v = 0; v < m.num_vertices(); ++v) linear(v, 0) = 2 * m.V(v, 0) - m.V(v, 1) + 0.5 * m.V(v, 2) + 1;
-  const Eigen::MatrixXd values = barycentric_interpolate(m.T, loc, linear);
-  for (int i = 0; i < B.rows(); ++i) {
-    EXPECT_NEAR((located_point(m, loc, i) - X.row(i).transpose()).norm(), 0, 1e-14) << "point " << i;
-    EXPECT_LT(loc.bary.row(i).minCoeff(), 0) << "point " << i;
-    EXPECT_NEAR(loc.bary.row(i).sum(), 1, 1e-12);
-    EXPECT_NEAR(values(i, 0), 2 * X(i, 0) - X(i, 1) + 0.5 * X(i, 2) + 1, 1e-13);
+  // Rays through the boundary triangles' centroids, sampled from the centre to the sphere.
+  constexpr int steps = 200;
+  RowMatrixX3d X(B.rows() * (steps + 1), 3);
+  for (int f = 0; f < B.rows(); ++f) {
+    const Eigen::Vector3d w = (m.V.row(B(f, 0)) + m.V.row(B(f, 1)) + m.V.row(B(f, 2))).normalized();
+    for (int s = 0; s <= steps; ++s) X.row(f * (steps + 1) + s) = (w * s / steps).transpose();
   }
-  EXPECT_EQ(loc.bary.row(B.rows()), clamped.bary.row(B.rows()));
+  std::vector<char> gap;
+  const RowMatrixX3d Y = locator.pull_onto_polyhedron(X, &gap);
+  const BallLocation loc = locator.locate(Y);
+  double widest = 0;
+  for (int f = 0; f < B.rows(); ++f) {
+    const Eigen::Vector3d a = m.V.row(B(f, 0)), b = m.V.row(B(f, 1)), c = m.V.row(B(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+    widest = std::max(widest, 1 - std::abs(n.dot(a)));
+    for (int s = 0; s <= steps; ++s) {
+      const int i = f * (steps + 1) + s;
+      const Eigen::Vector3d x = X.row(i), y = Y.row(i);
+      if (s > 0) {
+        EXPECT_NEAR(x.normalized().dot(y.normalized()), 1, 1e-12) << "stays on its ray";
+        EXPECT_GT(y.norm(), Y.row(i - 1).norm()) << "triangle " << f << " step " << s;
+      }
+      EXPECT_FALSE(loc.outside[i]) << "the pulled point lies in the mesh: triangle " << f << " step " << s;
+    }
+    // The sphere point lands on its triangle's plane; the gap was the centroid's distance to it.
+    const Eigen::Vector3d end = Y.row(f * (steps + 1) + steps);
+    EXPECT_NEAR(n.dot(end - a), 0, 1e-14);
+    EXPECT_TRUE(gap[f * (steps + 1) + steps]);
+  }
+  // Points deeper than the layer w = max(0.1, 4 g) are left alone.
+  const double w = std::max(0.1, 4 * widest);
+  ASSERT_LT(w, 1);
+  for (int i = 0; i < X.rows(); ++i)
+    if (X.row(i).norm() < 1 - w) {
+      EXPECT_EQ(Y.row(i), X.row(i)) << "point " << i;
+    }
+  // A point beyond the sphere is refused.
+  RowMatrixX3d far(1, 3);
+  far << 0, 0, 1.01;
+  EXPECT_THROW(locator.pull_onto_polyhedron(far), std::invalid_argument);
 }
 
 TEST(BallLocator, RejectsAnEmptyMesh) { EXPECT_THROW(BallLocator(TetMesh{}), std::invalid_argument); }

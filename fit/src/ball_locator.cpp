@@ -6,7 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
+#include <Eigen/Geometry>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "ballmap/core/boundary.h"
@@ -105,6 +109,67 @@ BallLocator::BallLocator(const TetMesh& mesh, int cells) : mesh_(mesh) {
   }
   bucket(static_cast<int>(tri_tet_.size()), 3,
          [&](int f, int c) { return mesh_.T(tri_tet_[f], kTetFaces[tri_local_[f]][c]); }, tri_offset_, tri_list_);
+
+  // The widest sphere-polyhedron gap is at most 1 - (the smallest distance of a triangle's plane).
+  double gap = 0;
+  for (size_t f = 0; f < tri_tet_.size(); ++f) {
+    const auto v = [&](int c) -> Eigen::Vector3d { return mesh_.V.row(mesh_.T(tri_tet_[f], kTetFaces[tri_local_[f]][c])); };
+    const Eigen::Vector3d n = (v(1) - v(0)).cross(v(2) - v(0));
+    if (n.norm() > 0) gap = std::max(gap, 1 - std::abs(n.normalized().dot(v(0))));
+  }
+  gap_ = gap;
+  layer_ = gap >= 0.5 ? 0 : std::min(1.0, std::max(0.1, 4 * gap));
+}
+
+double BallLocator::polyhedron_radius(const Eigen::Vector3d& w) const {
+  const auto vertex = [&](int t, int c) -> Eigen::Vector3d { return mesh_.V.row(mesh_.T(t, c)); };
+  // The hit point tω, t in [1 - gap, 1], lies in the bounding box of its triangle: the cells along
+  // that stretch of the ray (half-cell steps) hold it.
+  std::vector<int> cells;
+  for (double t = 1;; t -= 0.5 * h_) {
+    const Eigen::Vector3i c = cell_of(std::max(t, 1 - gap_) * w);
+    const int q = cell_index(c(0), c(1), c(2));
+    if (std::find(cells.begin(), cells.end(), q) == cells.end()) cells.push_back(q);
+    if (t <= 1 - gap_) break;
+  }
+  for (int q : cells)
+    for (int e = tri_offset_[q]; e < tri_offset_[q + 1]; ++e) {
+      const int f = tri_list_[e], t = tri_tet_[f];
+      const int* slot = kTetFaces[tri_local_[f]];
+      const Eigen::Vector3d a = vertex(t, slot[0]), b = vertex(t, slot[1]), c = vertex(t, slot[2]);
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      const double denom = w.dot(n);  // = ω·(b×c) + ω·(c×a) + ω·(a×b): the ray's barycentric weights
+      if (denom == 0) continue;
+      const double s0 = w.dot(b.cross(c)) / denom, s1 = w.dot(c.cross(a)) / denom, s2 = w.dot(a.cross(b)) / denom;
+      const double r = a.dot(n) / denom;
+      if (r > 0 && std::min({s0, s1, s2}) >= -kInsideTol) return r;
+    }
+  throw std::invalid_argument("ball locator: the ray in direction (" + std::to_string(w(0)) + ", " +
+                              std::to_string(w(1)) + ", " + std::to_string(w(2)) +
+                              ") hits no boundary triangle (the boundary is not star-shaped about the origin)");
+}
+
+RowMatrixX3d BallLocator::pull_onto_polyhedron(const RowMatrixX3d& X, std::vector<char>* in_gap) const {
+  RowMatrixX3d Y(X.rows(), 3);
+  if (in_gap) in_gap->assign(X.rows(), 0);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, X.rows(), 1024), [&](const tbb::blocked_range<Eigen::Index>& range) {
+    for (Eigen::Index i = range.begin(); i < range.end(); ++i) {
+      const Eigen::Vector3d x = X.row(i);
+      const double rho = x.norm();
+      if (rho > 1 + 1e-9)
+        throw std::invalid_argument("ball locator: point " + std::to_string(i) + " lies outside the unit ball (|x| = " +
+                                    std::to_string(rho) + ")");
+      const double beta = layer_ == 0 ? 1 : std::clamp((rho - 1 + layer_) / layer_, 0.0, 1.0);
+      if (beta == 0 || rho == 0) {
+        Y.row(i) = x.transpose();
+        continue;
+      }
+      const double r = polyhedron_radius(x / rho);
+      Y.row(i) = (1 + (r - 1) * beta) * x.transpose();
+      if (in_gap) (*in_gap)[i] = rho > r;
+    }
+  });
+  return Y;
 }
 
 Eigen::Vector3i BallLocator::cell_of(const Eigen::Vector3d& x) const {
@@ -184,14 +249,6 @@ BallLocation BallLocator::locate(const RowMatrixX3d& X) const {
   });
   loc.num_outside = outside;
   return loc;
-}
-
-void extrapolate_outside(const TetMesh& mesh, const RowMatrixX3d& X, BallLocation& loc) {
-  for (int i = 0; i < static_cast<int>(X.rows()); ++i) {
-    if (!loc.outside[i]) continue;
-    const auto v = [&](int c) -> Eigen::Vector3d { return mesh.V.row(mesh.T(loc.tet[i], c)); };
-    loc.bary.row(i) = tet_barycentric(X.row(i).transpose(), v(0), v(1), v(2), v(3)).transpose();
-  }
 }
 
 Eigen::MatrixXd barycentric_interpolate(const RowMatrixX4i& T, const BallLocation& loc, const Eigen::MatrixXd& values) {

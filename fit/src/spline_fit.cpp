@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ballmap/fit/spline_fit.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/CholmodSupport>
 
@@ -145,6 +147,14 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
   return fit;
 }
 
+RowMatrixX3d inverse_map_at(const TetMesh& ball, const RowMatrixX3d& source, const RowMatrixX3d& X, long* in_gap) {
+  const BallLocator locator(ball);
+  std::vector<char> gap;
+  const BallLocation loc = locator.locate(locator.pull_onto_polyhedron(X, &gap));
+  if (in_gap) *in_gap = std::count(gap.begin(), gap.end(), 1);
+  return barycentric_interpolate(ball.T, loc, source);
+}
+
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options, FitStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   if (source.rows() != ball.V.rows())
@@ -158,15 +168,14 @@ Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, cons
   fit_sample_points(net, q, patch, uvw, weight);
   RowMatrixX3d X(patch.size(), 3);
   for (int s = 0; s < patch.size(); ++s) X.row(s) = ball_layout_map(options.layout, patch(s), uvw.row(s).transpose());
-  BallLocation loc = BallLocator(ball).locate(X);
-  extrapolate_outside(ball, X, loc);
-  const RowMatrixX3d Y = barycentric_interpolate(ball.T, loc, source);
+  long in_gap = 0;
+  const RowMatrixX3d Y = inverse_map_at(ball, source, X, &in_gap);
   Eigen::VectorXd residuals;
   Multipatch fit = fit_least_squares(net, q, Y, options.smoothing, &residuals);
   if (stats) {
     const double diagonal = (source.colwise().maxCoeff() - source.colwise().minCoeff()).norm();
     stats->samples = patch.size();
-    stats->outside = loc.num_outside;
+    stats->outside = in_gap;
     stats->control_points = number_dofs(net).count;
     stats->rms_residual_rel = std::sqrt(residuals.squaredNorm() / residuals.size()) / diagonal;
     stats->max_residual_rel = residuals.maxCoeff() / diagonal;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Point location in a tet mesh of the unit ball by a uniform bucket grid, with barycentric
-// coordinates; points outside the polyhedron (e.g. between it and the sphere) go to its boundary.
+// coordinates; the radial pull of the unit ball onto the polyhedral ball (for the gap between them).
 #pragma once
 
 #include <vector>
@@ -32,6 +32,19 @@ class BallLocator {
   // otherwise it is located at its closest point on the closest boundary triangle. TBB-parallel.
   BallLocation locate(const RowMatrixX3d& X) const;
 
+  // The radial pull of the unit ball onto the mesh's polyhedron, for a ball mesh whose boundary
+  // vertices lie on the unit sphere and whose boundary is star-shaped about the origin (no folded
+  // triangle): x = ρω goes to ρ(1 + (r(ω) - 1) β(ρ)) ω, r(ω) the radius of the polyhedron in
+  // direction ω (its boundary triangle hit by the ray), β = clamp((ρ - 1 + w)/w, 0, 1) a ramp over
+  // the outer layer of width w = min(1, max(0.1, 4g)), g = 1 - min r the widest gap; β ≡ 1 if
+  // g >= 1/2. The sphere goes onto the polyhedron's surface, points deeper than w stay put, and
+  // the radius is increasing along every ray (d/dρ >= 1 - g(1 + 1/w) > 0), so composing with the
+  // mesh's piecewise linear map gives a bijection of the whole ball with no extrapolation.
+  // in_gap (optional, #X): 1 for the points beyond the polyhedron (ρ > r(ω)). TBB-parallel.
+  // Throws std::invalid_argument if a point lies outside the closed unit ball (beyond 1 + 1e-9) or
+  // no boundary triangle is hit (a boundary that is not star-shaped).
+  RowMatrixX3d pull_onto_polyhedron(const RowMatrixX3d& X, std::vector<char>* in_gap = nullptr) const;
+
   const TetMesh& mesh() const { return mesh_; }
 
  private:
@@ -41,6 +54,7 @@ class BallLocator {
     bool outside;
   };
   Hit locate_one(const Eigen::Vector3d& x) const;
+  double polyhedron_radius(const Eigen::Vector3d& direction) const;  // r(ω), ω a unit vector
   Eigen::Vector3i cell_of(const Eigen::Vector3d& x) const;
   int cell_index(int i, int j, int k) const { return i + cells_ * (j + cells_ * k); }
 
@@ -51,14 +65,9 @@ class BallLocator {
   std::vector<int> tet_offset_, tet_list_;  // CSR: tets whose bounding box meets each cell
   std::vector<int> tri_offset_, tri_list_;  // CSR: boundary triangles whose bounding box meets each cell
   std::vector<int> tri_tet_, tri_local_;    // per boundary triangle: its tet, and the opposite vertex slot
+  double gap_ = 0;                          // g of pull_onto_polyhedron
+  double layer_ = 1;                        // w of pull_onto_polyhedron (0: β ≡ 1)
 };
-
-// Continues the located boundary tet's affine map beyond its boundary triangle: the points of X
-// (the queries of loc) located outside get their affine coordinates in loc.tet (summing to 1,
-// reproducing the point, the opposite vertex's one negative) instead of the closest point's.
-// Interpolating with them extends the piecewise linear map smoothly into the gap between the
-// polyhedron and the sphere, where clamping to the boundary would flatten it (det J -> 0).
-void extrapolate_outside(const TetMesh& mesh, const RowMatrixX3d& X, BallLocation& loc);
 
 // Interpolates vertex values at located points: values #V by k, result #X by k.
 Eigen::MatrixXd barycentric_interpolate(const RowMatrixX4i& T, const BallLocation& loc, const Eigen::MatrixXd& values);

@@ -32,6 +32,14 @@ void fit_sample_points(const Multipatch& net, int q, Eigen::VectorXi& patch, Row
 Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing,
                              Eigen::VectorXd* residuals = nullptr);
 
+// The inverse map ball -> solid at the points X (#X by 3, in the closed unit ball) of the ball
+// mesh `ball` with vertex images `source`: X pulled onto the polyhedron
+// (BallLocator::pull_onto_polyhedron), located, and the source positions interpolated there
+// (#X by 3). The sphere goes onto the input's boundary surface. in_gap (optional): how many points
+// lay beyond the polyhedron.
+RowMatrixX3d inverse_map_at(const TetMesh& ball, const RowMatrixX3d& source, const RowMatrixX3d& X,
+                            long* in_gap = nullptr);
+
 struct FitOptions {
   BallLayout layout = BallLayout::seven;
   int degree = 3;
@@ -48,18 +56,16 @@ struct FitOptions {
 
 struct FitStats {
   long samples = 0;
-  long outside = 0;  // samples outside the polyhedral ball mesh (extrapolated from the nearest boundary tet)
+  long outside = 0;  // samples in the gap between the polyhedral ball mesh and the sphere (inverse_map_at)
   int control_points = 0;  // unknowns of the merged net
   double rms_residual_rel = 0, max_residual_rel = 0;  // |x(ξ_s) - y_s| over the source bounding-box diagonal
   double seconds = 0;
 };
 
 // Fits the inverse of the ball map: ball.V (#V by 3) the ball positions, ball.T its tets, source
-// (#V by 3) the positions of the same vertices in the solid. Samples y_s = the source position
-// interpolated at ball_layout_map(patch_s, ξ_s) located in the ball mesh (BallLocator; a sample in
-// the gap between the polyhedron and the sphere continues the nearest boundary tet's affine map,
-// extrapolate_outside), then
-// fit_least_squares on ball_layout(layout, degree, elements). Throws std::invalid_argument on
+// (#V by 3) the positions of the same vertices in the solid. Samples y_s = inverse_map_at the
+// ball points ball_layout_map(patch_s, ξ_s), then fit_least_squares on
+// ball_layout(layout, degree, elements). Throws std::invalid_argument on
 // mismatched sizes or bad options.
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options = {},
                            FitStats* stats = nullptr);
