@@ -14,6 +14,8 @@ add_library(ballmap_fit STATIC
   # isoparametric Poisson check (iga-check)
   src/multipatch_dofs.cpp
   src/iga_basis.cpp
+  src/element_quadrature.cpp
+  src/refinement_operator.cpp  # prolongation of uniform refinement (the PCG levels' multigrid)
   src/iga_poisson.cpp
   src/iga_check.cpp
   src/spline_untangle.cpp  # Garanzha et al.'s untangling of a fit (Ceres L-BFGS)

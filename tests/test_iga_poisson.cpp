@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The isoparametric Poisson check: exact reproduction of spline solutions, optimal h-refinement
-// rates on the seven-patch ball, C0 continuity of the multipatch space, determinism, bad input.
+// rates on the seven-patch ball, C0 continuity of the multipatch space, the refinement
+// prolongation, PCG against CHOLMOD, determinism, bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "ballmap/fit/cubed_sphere.h"
 #include "ballmap/fit/iga_poisson.h"
 #include "ballmap/fit/multipatch_dofs.h"
+#include "ballmap/fit/refinement_operator.h"
 
 using namespace ballmap;
 
@@ -165,4 +167,134 @@ TEST(IgaPoisson, RejectsBadInput) {
   uneven.patches[0].refine_uniform();  // the inner cube no longer matches its shells
   EXPECT_THROW(number_dofs(uneven), std::invalid_argument);
   EXPECT_THROW(solve_poisson(uneven, m.f, m.u), std::invalid_argument);
+}
+
+TEST(IgaPoisson, ProlongationReproducesTheCoarseFunction) {
+  for (int p : {2, 3}) {
+    const Multipatch coarse = cubed_sphere_ball(p, 2);
+    Multipatch fine = coarse;
+    for (TensorVolume& V : fine.patches) V.refine_uniform();
+    PoissonSolution c, f;  // only dofs and coefficients: functions of the coarse and the fine space
+    c.dofs = number_dofs(coarse);
+    f.dofs = number_dofs(fine);
+    const Eigen::SparseMatrix<double, Eigen::RowMajor> P = multipatch_prolongation(coarse, c.dofs, fine, f.dofs);
+    ASSERT_EQ(P.rows(), f.dofs.count);
+    ASSERT_EQ(P.cols(), c.dofs.count);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(0, 1), coefficient(-1, 1);
+    c.coefficients.resize(c.dofs.count);
+    for (int g = 0; g < c.dofs.count; ++g) c.coefficients(g) = coefficient(rng);
+    f.coefficients = P * c.coefficients;
+    double diff = 0;
+    for (size_t pi = 0; pi < coarse.patches.size(); ++pi)
+      for (int t = 0; t < 50; ++t) {
+        const Eigen::Vector3d uvw(unit(rng), unit(rng), unit(rng));
+        diff = std::max(diff, std::abs(evaluate(coarse, c, static_cast<int>(pi), uvw) - evaluate(fine, f, static_cast<int>(pi), uvw)));
+      }
+    EXPECT_LT(diff, 1e-13) << "p=" << p;
+    // A coarse function vanishing on the boundary has zero fine boundary coefficients.
+    for (int g = 0; g < c.dofs.count; ++g)
+      if (c.dofs.on_boundary[g]) c.coefficients(g) = 0;
+    f.coefficients = P * c.coefficients;
+    double boundary = 0;
+    for (int g = 0; g < f.dofs.count; ++g)
+      if (f.dofs.on_boundary[g]) boundary = std::max(boundary, std::abs(f.coefficients(g)));
+    EXPECT_EQ(boundary, 0);
+  }
+  // Refining twice, or one direction only, is not one uniform refinement.
+  const Multipatch coarse = cubed_sphere_ball(2, 1);
+  Multipatch twice = coarse;
+  for (TensorVolume& V : twice.patches) {
+    V.refine_uniform();
+    V.refine_uniform();
+  }
+  EXPECT_THROW(multipatch_prolongation(coarse, number_dofs(coarse), twice, number_dofs(twice)), std::invalid_argument);
+  const Multipatch cube = unit_cube(2, 2);
+  Multipatch one_direction = cube;
+  one_direction.patches[0].refine_uniform(0);
+  EXPECT_THROW(multipatch_prolongation(cube, number_dofs(cube), one_direction, number_dofs(one_direction)), std::invalid_argument);
+}
+
+TEST(IgaPoisson, UniformRefinementMatrixOfACubicBasis) {
+  // Cubic dyadic subdivision: interior columns 1/8 (1, 4, 6, 4, 1); every row sums to one.
+  const Eigen::MatrixXd R = Eigen::MatrixXd(uniform_refinement_matrix(BSplineBasis::uniform(3, 4)));
+  ASSERT_EQ(R.rows(), 11);
+  ASSERT_EQ(R.cols(), 7);
+  const Eigen::VectorXd mask = (Eigen::VectorXd(5) << 1, 4, 6, 4, 1).finished() / 8;
+  EXPECT_LT((R.col(3).segment(3, 5) - mask).norm(), 1e-15);
+  EXPECT_LT((R.rowwise().sum() - Eigen::VectorXd::Ones(11)).norm(), 1e-14);
+}
+
+TEST(IgaPoisson, PcgAgreesWithCholmod) {
+  // The same three levels by CHOLMOD everywhere and by PCG above level 0: two-grid at level 1, a
+  // three-level V-cycle at level 2.
+  const Multipatch ball = cubed_sphere_ball(3, 2);
+  const ManufacturedSolution m = exp_sine_solution();
+  PoissonSolverOptions iterative;
+  iterative.direct_max_free = 0;
+  PoissonHierarchy direct(m.f, m.u), pcg(m.f, m.u, iterative);
+  Multipatch mp = ball;
+  for (int k = 0; k < 3; ++k) {
+    if (k > 0)
+      for (TensorVolume& V : mp.patches) V.refine_uniform();
+    const PoissonSolution a = direct.solve(mp), b = pcg.solve(mp);
+    EXPECT_EQ(a.solver, "cholmod");
+    EXPECT_EQ(a.cg_iterations, 0);
+    EXPECT_LT(a.residual, 1e-12);
+    EXPECT_EQ(b.solver, k == 0 ? "cholmod" : "pcg");
+    if (k > 0) {
+      EXPECT_GT(b.cg_iterations, 0);
+      EXPECT_LT(b.cg_iterations, 80) << "level " << k;
+      EXPECT_LE(b.residual, iterative.cg_tolerance);
+    }
+    ASSERT_EQ(a.coefficients.size(), b.coefficients.size());
+    EXPECT_LT((a.coefficients - b.coefficients).lpNorm<Eigen::Infinity>(), 1e-9 * a.coefficients.lpNorm<Eigen::Infinity>())
+        << "level " << k;
+  }
+  // A PCG level must be the previous geometry refined once.
+  Multipatch unrelated = ball;
+  for (TensorVolume& V : unrelated.patches) V.refine_uniform();
+  EXPECT_THROW(pcg.solve(unrelated), std::invalid_argument);
+}
+
+TEST(IgaPoisson, OptimalRatesWithPcgOnTheCubedSphereBall) {
+  PoissonSolverOptions iterative;
+  iterative.direct_max_free = 0;
+  const Multipatch ball = cubed_sphere_ball(3, 2);
+  const IgaCheck r = iga_check(ball, 3, exp_sine_solution(), iterative);
+  const IgaCheck d = iga_check(ball, 3, exp_sine_solution());
+  EXPECT_EQ(r.solvers, (std::vector<std::string>{"cholmod", "pcg", "pcg"}));
+  EXPECT_EQ(d.solvers, (std::vector<std::string>{"cholmod", "cholmod", "cholmod"}));
+  ASSERT_EQ(r.cg_iterations.size(), 3u);
+  EXPECT_EQ(r.cg_iterations[0], 0);
+  EXPECT_GT(r.cg_iterations[2], 0);
+  EXPECT_GE(r.l2_rates.back(), 4 - 0.15);
+  EXPECT_GE(r.h1_rates.back(), 3 - 0.15);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(r.l2_rates[k], d.l2_rates[k], 1e-6) << k;
+    EXPECT_NEAR(r.h1_rates[k], d.h1_rates[k], 1e-6) << k;
+  }
+}
+
+TEST(IgaPoisson, PcgDoesNotDependOnTheThreadCount) {
+  const Multipatch coarse = cubed_sphere_ball(2, 2);
+  Multipatch fine = coarse;
+  for (TensorVolume& V : fine.patches) V.refine_uniform();
+  const ManufacturedSolution m = exp_sine_solution();
+  PoissonSolverOptions iterative;
+  iterative.direct_max_free = 0;
+  const auto two_levels = [&] {
+    PoissonHierarchy h(m.f, m.u, iterative);
+    h.solve(coarse);
+    return h.solve(fine);
+  };
+  const PoissonSolution parallel = two_levels();
+  PoissonSolution serial;
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    serial = two_levels();
+  }
+  EXPECT_EQ(parallel.solver, "pcg");
+  EXPECT_EQ(parallel.cg_iterations, serial.cg_iterations);
+  EXPECT_TRUE(parallel.coefficients == serial.coefficients);
 }

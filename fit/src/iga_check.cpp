@@ -6,11 +6,10 @@
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/LU>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "ballmap/fit/gauss_legendre.h"
-#include "ballmap/fit/iga_basis.h"
+#include "ballmap/fit/element_quadrature.h"
 #include "ballmap/fit/iga_poisson.h"
 
 namespace ballmap {
@@ -48,22 +47,38 @@ ManufacturedSolution rescaled(const ManufacturedSolution& m, const Eigen::Vector
 }
 
 PoissonErrors poisson_errors(const Multipatch& mp, const PoissonSolution& s, const ManufacturedSolution& exact) {
-  // Per patch [l2², h1², ‖u‖², |u|₁²], summed in patch order afterwards (deterministic).
-  std::vector<Eigen::Vector4d> sums(mp.patches.size(), Eigen::Vector4d::Zero());
-  tbb::parallel_for(size_t{0}, mp.patches.size(), [&](size_t pi) {
-    const TensorVolume& V = mp.patches[pi];
+  // Per element [l2², h1², ‖u‖², |u|₁²], computed in parallel and summed in (patch, element) order.
+  std::vector<VolumeQuadrature> rules;
+  std::vector<size_t> first{0};  // first[pi]: the index of patch pi's first element
+  for (const TensorVolume& V : mp.patches) {
     const int n = std::max({V.bases[0].degree(), V.bases[1].degree(), V.bases[2].degree()}) + 2;
-    for_each_gauss_point(V, n, [&](const Eigen::Vector3d& uvw, double w) {
-      const VolumeBasisAt B = volume_basis_at(V, uvw);
-      Eigen::VectorXd c(B.local.size());  // nl: the coefficients of the element's functions
-      for (size_t a = 0; a < B.local.size(); ++a) c(a) = s.coefficients(s.dofs.global[pi][B.local[a]]);
-      const double dx = w * std::abs(B.jacobian.determinant());
-      const double u = exact.u(B.point);
-      const Eigen::Vector3d du = exact.gradient(B.point);
-      const double e = u - B.values.dot(c);
-      const Eigen::Vector3d de = du - B.gradients() * c;
-      sums[pi] += dx * Eigen::Vector4d(e * e, de.squaredNorm(), u * u, du.squaredNorm());
-    });
+    rules.emplace_back(V, std::array<int, 3>{n, n, n});
+    first.push_back(first.back() + rules.back().element_count());
+  }
+  std::vector<Eigen::Vector4d> sums(first.back());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, sums.size()), [&](const tbb::blocked_range<size_t>& range) {
+    ElementPoints ep;
+    Eigen::VectorXd c, uh, duh;  // the element's coefficients, u_h and its stacked gradients at the nodes
+    for (size_t i = range.begin(); i < range.end(); ++i) {
+      const size_t pi = std::upper_bound(first.begin(), first.end(), i) - first.begin() - 1;
+      const TensorVolume& V = mp.patches[pi];
+      const VolumeQuadrature& Q = rules[pi];
+      element_points(V, Q, Q.element(static_cast<int>(i - first[pi])), ep);
+      c.resize(ep.local.size());
+      for (size_t a = 0; a < ep.local.size(); ++a) c(a) = s.coefficients(s.dofs.global[pi][ep.local[a]]);
+      uh.noalias() = ep.values.transpose() * c;
+      duh.noalias() = ep.gradients * c;
+      Eigen::Vector4d t = Eigen::Vector4d::Zero();
+      for (int q = 0; q < ep.dx.size(); ++q) {
+        const Eigen::Vector3d x = ep.points.col(q);
+        const double u = exact.u(x);
+        const Eigen::Vector3d du = exact.gradient(x);
+        const double e = u - uh(q);
+        const Eigen::Vector3d de = du - duh.segment<3>(3 * q);
+        t += ep.dx(q) * Eigen::Vector4d(e * e, de.squaredNorm(), u * u, du.squaredNorm());
+      }
+      sums[i] = t;
+    }
   });
   Eigen::Vector4d t = Eigen::Vector4d::Zero();
   for (const Eigen::Vector4d& v : sums) t += v;
@@ -80,22 +95,25 @@ IgaCheck iga_check(const Multipatch& geometry, int levels) {
   return iga_check(geometry, levels, rescaled(exp_sine_solution(), (lo + hi) / 2, (hi - lo).maxCoeff() / 2));
 }
 
-IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSolution& exact) {
+IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSolution& exact, const PoissonSolverOptions& options) {
   if (levels < 1) throw std::invalid_argument("iga-check: " + std::to_string(levels) + " refinement levels (need >= 1)");
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   IgaCheck r;
   Multipatch mp = geometry;
+  PoissonHierarchy solver(exact.f, exact.u, options);
   for (int k = 0; k < levels; ++k) {
     const auto level_start = Clock::now();
     if (k > 0)
       for (TensorVolume& V : mp.patches) V.refine_uniform();
-    const PoissonSolution s = solve_poisson(mp, exact.f, exact.u);
+    const PoissonSolution s = solver.solve(mp);
     const PoissonErrors e = poisson_errors(mp, s, exact);
     r.elements.push_back(element_count(mp));
     r.dofs.push_back(s.dofs.count);
     r.l2_errors.push_back(e.l2_rel());
     r.h1_errors.push_back(e.h1_rel());
+    r.solvers.push_back(s.solver);
+    r.cg_iterations.push_back(s.cg_iterations);
     if (k > 0) {
       r.l2_rates.push_back(std::log2(r.l2_errors[k - 1] / r.l2_errors[k]));
       r.h1_rates.push_back(std::log2(r.h1_errors[k - 1] / r.h1_errors[k]));

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -13,8 +15,10 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "ballmap/fit/element_quadrature.h"
 #include "ballmap/fit/gauss_legendre.h"
 #include "ballmap/fit/iga_basis.h"
+#include "ballmap/fit/refinement_operator.h"
 
 namespace ballmap {
 
@@ -94,11 +98,13 @@ Eigen::VectorXd boundary_projection(const Multipatch& mp, const MultipatchDofs& 
   return cholesky.solve(rhs);
 }
 
-// The lower triangle (row >= column) of the free-free stiffness pattern, all zeros: functions of
-// a patch whose indices differ by at most p_d in every direction (a superset of those sharing an
-// element).
-Eigen::SparseMatrix<double> free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& slots) {
-  std::vector<std::vector<int>> rows(slots.free);  // by column
+using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+// The free-free stiffness pattern, all zeros, both triangles (row r holds its columns in
+// increasing order): functions of a patch whose indices differ by at most p_d in every direction
+// (a superset of those sharing an element).
+RowMatrix free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& slots) {
+  std::vector<std::vector<int>> columns(slots.free);  // by row
   for (size_t pi = 0; pi < mp.patches.size(); ++pi) {
     const TensorVolume& V = mp.patches[pi];
     const std::array<int, 3> n{V.count(0), V.count(1), V.count(2)};
@@ -106,119 +112,272 @@ Eigen::SparseMatrix<double> free_pattern(const Multipatch& mp, const MultipatchD
     for (int k = 0; k < n[2]; ++k)
       for (int j = 0; j < n[1]; ++j)
         for (int i = 0; i < n[0]; ++i) {
-          const int gc = dofs.global[pi][V.index(i, j, k)];
-          if (dofs.on_boundary[gc]) continue;
-          const int c = slots.slot[gc];
+          const int gr = dofs.global[pi][V.index(i, j, k)];
+          if (dofs.on_boundary[gr]) continue;
+          std::vector<int>& row = columns[slots.slot[gr]];
           for (int kk = std::max(0, k - p[2]); kk <= std::min(n[2] - 1, k + p[2]); ++kk)
             for (int jj = std::max(0, j - p[1]); jj <= std::min(n[1] - 1, j + p[1]); ++jj)
               for (int ii = std::max(0, i - p[0]); ii <= std::min(n[0] - 1, i + p[0]); ++ii) {
-                const int gr = dofs.global[pi][V.index(ii, jj, kk)];
-                if (!dofs.on_boundary[gr] && slots.slot[gr] >= c) rows[c].push_back(slots.slot[gr]);
+                const int gc = dofs.global[pi][V.index(ii, jj, kk)];
+                if (!dofs.on_boundary[gc]) row.push_back(slots.slot[gc]);
               }
         }
   }
-  Eigen::VectorXi sizes(slots.free);
-  for (int c = 0; c < slots.free; ++c) {
-    std::sort(rows[c].begin(), rows[c].end());
-    rows[c].erase(std::unique(rows[c].begin(), rows[c].end()), rows[c].end());
-    sizes(c) = static_cast<int>(rows[c].size());
+  std::vector<long> start(slots.free + 1, 0);
+  for (int r = 0; r < slots.free; ++r) {
+    std::sort(columns[r].begin(), columns[r].end());
+    columns[r].erase(std::unique(columns[r].begin(), columns[r].end()), columns[r].end());
+    start[r + 1] = start[r] + static_cast<long>(columns[r].size());
   }
-  Eigen::SparseMatrix<double> K(slots.free, slots.free);
-  K.reserve(sizes);
-  for (int c = 0; c < slots.free; ++c)
-    for (int r : rows[c]) K.insert(r, c) = 0;
-  K.makeCompressed();
+  if (start[slots.free] > std::numeric_limits<int>::max())
+    throw std::runtime_error("Poisson: " + std::to_string(start[slots.free]) + " stiffness entries exceed the index type");
+  RowMatrix K(slots.free, slots.free);
+  K.resizeNonZeros(static_cast<Eigen::Index>(start[slots.free]));
+  for (int r = 0; r <= slots.free; ++r) K.outerIndexPtr()[r] = static_cast<int>(start[r]);
+  for (int r = 0; r < slots.free; ++r) {
+    std::copy(columns[r].begin(), columns[r].end(), K.innerIndexPtr() + start[r]);
+    std::vector<int>().swap(columns[r]);
+  }
+  std::fill(K.valuePtr(), K.valuePtr() + K.nonZeros(), 0.0);
   return K;
 }
 
-struct ElementSystem {
-  std::vector<int> local;  // nl control indices
-  Eigen::MatrixXd K;       // nl by nl: ∫∇N_a·∇N_b
-  Eigen::VectorXd F;       // nl: ∫f N_a
-};
-
-ElementSystem element_system(const TensorVolume& V, const ElementRules& R, const std::array<int, 3>& e, const ScalarField& f) {
-  const std::array<int, 3> p{V.bases[0].degree(), V.bases[1].degree(), V.bases[2].degree()};
-  const int nq = (p[0] + 1) * (p[1] + 1) * (p[2] + 1);  // Gauss points
-  const int nl = nq;                                    // functions nonzero on the element
-  ElementSystem es;
-  es.F = Eigen::VectorXd::Zero(nl);
-  // K = Σ_q dx_q G_qᵀ G_q as one product of the stacked 3nq by nl gradients (inner size 3nq).
-  Eigen::MatrixXd G(3 * nq, nl), WG(3 * nq, nl);
-  int q = 0;
-  for (int c = 0; c <= p[2]; ++c)
-    for (int b = 0; b <= p[1]; ++b)
-      for (int a = 0; a <= p[0]; ++a, ++q) {
-        const Eigen::Vector3d uvw(R.nodes[0][e[0]](a), R.nodes[1][e[1]](b), R.nodes[2][e[2]](c));
-        const VolumeBasisAt B = volume_basis_at(V, uvw);
-        if (q == 0) es.local = B.local;
-        const double dx = R.weights[0][e[0]](a) * R.weights[1][e[1]](b) * R.weights[2][e[2]](c) *
-                          std::abs(B.jacobian.determinant());
-        G.middleRows<3>(3 * q) = B.gradients();
-        WG.middleRows<3>(3 * q) = dx * G.middleRows<3>(3 * q);
-        es.F += dx * f(B.point) * B.values;
-      }
-  es.K.noalias() = WG.transpose() * G;
-  return es;
+// The free-free stiffness K (full rows) and the load F = ∫f φ_i − K_iB u_B of the free functions.
+// Per patch, elements are visited colour by colour (e_d mod p_d+1 in every direction): two
+// elements of one colour share no function, so a colour's elements are computed and added in
+// parallel, every entry receiving at most one term per colour in colour order (deterministic).
+void assemble(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& slots, const Eigen::VectorXd& uB,
+              const ScalarField& f, RowMatrix& K, Eigen::VectorXd& F) {
+  K = free_pattern(mp, dofs, slots);
+  F = Eigen::VectorXd::Zero(slots.free);
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  double* values = K.valuePtr();
+  for (size_t pi = 0; pi < mp.patches.size(); ++pi) {
+    const TensorVolume& V = mp.patches[pi];
+    const std::array<int, 3> p{V.bases[0].degree(), V.bases[1].degree(), V.bases[2].degree()};
+    const VolumeQuadrature Q(V, {p[0] + 1, p[1] + 1, p[2] + 1});
+    // Per control index: the free slot (>= 0) or −1 − the boundary slot.
+    std::vector<int> code(V.control.rows());
+    for (size_t c = 0; c < code.size(); ++c) {
+      const int g = dofs.global[pi][c];
+      code[c] = dofs.on_boundary[g] ? -1 - slots.slot[g] : slots.slot[g];
+    }
+    for (int c2 = 0; c2 <= p[2]; ++c2)
+      for (int c1 = 0; c1 <= p[1]; ++c1)
+        for (int c0 = 0; c0 <= p[0]; ++c0) {
+          std::vector<std::array<int, 3>> colour;
+          for (int e2 = c2; e2 < Q.elements(2); e2 += p[2] + 1)
+            for (int e1 = c1; e1 < Q.elements(1); e1 += p[1] + 1)
+              for (int e0 = c0; e0 < Q.elements(0); e0 += p[0] + 1) colour.push_back({e0, e1, e2});
+          tbb::parallel_for(tbb::blocked_range<size_t>(0, colour.size()), [&](const tbb::blocked_range<size_t>& range) {
+            ElementPoints ep;
+            Eigen::MatrixXd SG, Ke;                // √dx-weighted gradients; the lower triangle of ∫∇N_a·∇N_b
+            Eigen::VectorXd fq;                    // dx·f at the nodes
+            std::vector<std::pair<int, int>> free;  // (free slot, local index), by slot
+            for (size_t ci = range.begin(); ci < range.end(); ++ci) {
+              element_points(V, Q, colour[ci], ep);
+              const int nl = static_cast<int>(ep.local.size()), nq = static_cast<int>(ep.dx.size());
+              SG = ep.gradients;
+              fq.resize(nq);
+              for (int q = 0; q < nq; ++q) {
+                SG.middleRows<3>(3 * q) *= std::sqrt(ep.dx(q));
+                fq(q) = ep.dx(q) * f(ep.points.col(q));
+              }
+              Ke.setZero(nl, nl);
+              Ke.selfadjointView<Eigen::Lower>().rankUpdate(SG.transpose());
+              const Eigen::VectorXd Fe = ep.values * fq;
+              free.clear();
+              for (int a = 0; a < nl; ++a)
+                if (code[ep.local[a]] >= 0) free.emplace_back(code[ep.local[a]], a);
+              std::sort(free.begin(), free.end());
+              for (const auto& [ra, a] : free) {
+                double Fa = Fe(a);
+                int k = outer[ra];  // merge the row's columns with the element's free slots (both increasing)
+                for (const auto& [rb, b] : free) {
+                  while (inner[k] < rb) ++k;  // the pattern holds rb
+                  values[k] += a >= b ? Ke(a, b) : Ke(b, a);
+                }
+                for (int b = 0; b < nl; ++b)
+                  if (const int cb = code[ep.local[b]]; cb < 0) Fa -= (a >= b ? Ke(a, b) : Ke(b, a)) * uB(-1 - cb);
+                F(ra) += Fa;
+              }
+            }
+          });
+        }
+  }
 }
+
+// y = K x, rows in parallel (each row summed in storage order: deterministic).
+void multiply(const RowMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  y.resize(K.rows());
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  const double* values = K.valuePtr();
+  tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(K.rows()), 2048), [&](const tbb::blocked_range<int>& range) {
+    for (int r = range.begin(); r < range.end(); ++r) {
+      double s = 0;
+      for (int k = outer[r]; k < outer[r + 1]; ++k) s += values[k] * x(inner[k]);
+      y(r) = s;
+    }
+  });
+}
+
+// One Gauss–Seidel sweep on K x = b, rows in increasing (forward) or decreasing order.
+void gauss_seidel(const RowMatrix& K, const Eigen::VectorXd& inverse_diagonal, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                  bool forward) {
+  const int n = static_cast<int>(K.rows());
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  const double* values = K.valuePtr();
+  for (int i = 0; i < n; ++i) {
+    const int r = forward ? i : n - 1 - i;
+    double s = b(r);
+    for (int k = outer[r]; k < outer[r + 1]; ++k) s -= values[k] * x(inner[k]);
+    x(r) += s * inverse_diagonal(r);
+  }
+}
+
+using Cholesky = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
 
 }  // namespace
 
-PoissonSolution solve_poisson(const Multipatch& mp, const ScalarField& f, const ScalarField& g) {
+struct PoissonHierarchy::Impl {
+  // A level of the multigrid hierarchy: a CHOLMOD level (the coarsest kept) or a PCG level.
+  struct Level {
+    std::unique_ptr<Cholesky> factor;  // CHOLMOD level
+    RowMatrix K;                       // PCG level: free-free stiffness, full rows
+    Eigen::VectorXd inverse_diagonal;  // PCG level: 1 / K_ii
+    RowMatrix P;                       // PCG level: previous level's free functions -> this level's
+  };
+  ScalarField f, g;
+  PoissonSolverOptions options;
+  std::vector<Level> levels;  // coarse to fine: levels[0] CHOLMOD, the others PCG
+  // The previous solve: its geometry, numbering and coefficients (for the next prolongation).
+  Multipatch last_mp;
+  MultipatchDofs last_dofs;
+  Eigen::VectorXd last_coefficients;
+
+  // x = B_l b: the V-cycle of level l (the factorization's solve on the CHOLMOD level).
+  void precondition(size_t l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+    const Level& L = levels[l];
+    if (L.factor) {
+      x = L.factor->solve(b);
+      return;
+    }
+    x = Eigen::VectorXd::Zero(b.size());
+    for (int s = 0; s < options.smoothing_steps; ++s) gauss_seidel(L.K, L.inverse_diagonal, b, x, true);
+    Eigen::VectorXd r;
+    multiply(L.K, x, r);
+    r = b - r;
+    const Eigen::VectorXd rc = L.P.transpose() * r;
+    Eigen::VectorXd ec;
+    precondition(l - 1, rc, ec);
+    x += L.P * ec;
+    for (int s = 0; s < options.smoothing_steps; ++s) gauss_seidel(L.K, L.inverse_diagonal, b, x, false);
+  }
+
+  // Preconditioned CG on the finest level from x; returns the iterations, sets the relative residual.
+  int conjugate_gradients(const Eigen::VectorXd& b, Eigen::VectorXd& x, double& relative_residual) const {
+    const RowMatrix& K = levels.back().K;
+    const double bnorm = b.norm();
+    if (bnorm == 0) {
+      x.setZero();
+      relative_residual = 0;
+      return 0;
+    }
+    Eigen::VectorXd r, z, q;
+    multiply(K, x, r);
+    r = b - r;
+    precondition(levels.size() - 1, r, z);
+    Eigen::VectorXd d = z;
+    double rz = r.dot(z);
+    for (int it = 0; it < options.cg_max_iterations; ++it) {
+      relative_residual = r.norm() / bnorm;
+      if (relative_residual <= options.cg_tolerance) return it;
+      multiply(K, d, q);
+      const double alpha = rz / d.dot(q);
+      x += alpha * d;
+      r -= alpha * q;
+      precondition(levels.size() - 1, r, z);
+      const double rz_next = r.dot(z);
+      d = z + (rz_next / rz) * d;
+      rz = rz_next;
+    }
+    relative_residual = r.norm() / bnorm;
+    if (relative_residual <= options.cg_tolerance) return options.cg_max_iterations;
+    throw std::runtime_error("Poisson: PCG reached relative residual " + std::to_string(relative_residual) + " after " +
+                             std::to_string(options.cg_max_iterations) + " iterations (tolerance " +
+                             std::to_string(options.cg_tolerance) + ")");
+  }
+};
+
+PoissonHierarchy::PoissonHierarchy(ScalarField f, ScalarField g, PoissonSolverOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->f = std::move(f);
+  impl_->g = std::move(g);
+  impl_->options = options;
+}
+
+PoissonHierarchy::~PoissonHierarchy() = default;
+
+PoissonSolution PoissonHierarchy::solve(const Multipatch& mp) {
   if (mp.patches.empty()) throw std::invalid_argument("Poisson: no patch");
   if (mp.boundary.empty()) throw std::invalid_argument("Poisson: no boundary side for the Dirichlet data");
+  Impl& h = *impl_;
   PoissonSolution s;
   s.dofs = number_dofs(mp);
   const DofSlots slots(s.dofs);
   s.boundary_dofs = slots.boundary;
-  const Eigen::VectorXd uB = boundary_projection(mp, s.dofs, slots, g);
-
-  Eigen::SparseMatrix<double> K = free_pattern(mp, s.dofs, slots);
-  Eigen::VectorXd F = Eigen::VectorXd::Zero(slots.free);
-  constexpr int kChunk = 512;  // elements computed in parallel, then summed in element order
-  std::vector<ElementSystem> chunk(kChunk);
-  for (size_t pi = 0; pi < mp.patches.size(); ++pi) {
-    const TensorVolume& V = mp.patches[pi];
-    const ElementRules R(V);
-    const std::array<int, 3> ne{R.elements(0), R.elements(1), R.elements(2)};
-    const int elements = ne[0] * ne[1] * ne[2];
-    const std::vector<int>& global = s.dofs.global[pi];
-    for (int first = 0; first < elements; first += kChunk) {
-      const int m = std::min(kChunk, elements - first);
-      tbb::parallel_for(tbb::blocked_range<int>(0, m), [&](const tbb::blocked_range<int>& range) {
-        for (int i = range.begin(); i < range.end(); ++i) {
-          const int e = first + i;
-          chunk[i] = element_system(V, R, {e % ne[0], e / ne[0] % ne[1], e / (ne[0] * ne[1])}, f);
-        }
-      });
-      for (int i = 0; i < m; ++i) {
-        const ElementSystem& es = chunk[i];
-        for (size_t a = 0; a < es.local.size(); ++a) {
-          const int ga = global[es.local[a]];
-          if (s.dofs.on_boundary[ga]) continue;
-          const int ra = slots.slot[ga];
-          F(ra) += es.F(a);
-          for (size_t b = 0; b < es.local.size(); ++b) {
-            const int gb = global[es.local[b]];
-            if (s.dofs.on_boundary[gb])
-              F(ra) -= es.K(a, b) * uB(slots.slot[gb]);
-            else if (ra >= slots.slot[gb])
-              K.coeffRef(ra, slots.slot[gb]) += es.K(a, b);
-          }
-        }
-      }
+  const Eigen::VectorXd uB = boundary_projection(mp, s.dofs, slots, h.g);
+  Impl::Level level;
+  Eigen::VectorXd F;
+  assemble(mp, s.dofs, slots, uB, h.f, level.K, F);
+  Eigen::VectorXd uI = Eigen::VectorXd::Zero(slots.free);
+  if (h.levels.empty() || slots.free <= h.options.direct_max_free) {
+    s.solver = "cholmod";
+    if (slots.free > 0) {
+      level.factor = std::make_unique<Cholesky>(Eigen::SparseMatrix<double>(level.K));
+      if (level.factor->info() != Eigen::Success)
+        throw std::runtime_error("Poisson: the stiffness matrix is not positive definite");
+      uI = level.factor->solve(F);
+      Eigen::VectorXd r;
+      multiply(level.K, uI, r);
+      s.residual = F.norm() > 0 ? (F - r).norm() / F.norm() : 0;
     }
-  }
-  Eigen::VectorXd uI;
-  if (slots.free > 0) {
-    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> cholesky(K);
-    if (cholesky.info() != Eigen::Success) throw std::runtime_error("Poisson: the stiffness matrix is not positive definite");
-    uI = cholesky.solve(F);
+    level.K = RowMatrix();  // the factorization replaces it
+    h.levels.clear();        // and the coarser levels: the V-cycles stop here
+    h.levels.push_back(std::move(level));
+  } else {
+    s.solver = "pcg";
+    const RowMatrix P = multipatch_prolongation(h.last_mp, h.last_dofs, mp, s.dofs);
+    const DofSlots coarse(h.last_dofs);
+    std::vector<Eigen::Triplet<double>> entries;  // P's free rows and columns, in slots
+    for (int gf = 0; gf < s.dofs.count; ++gf) {
+      if (s.dofs.on_boundary[gf]) continue;
+      for (RowMatrix::InnerIterator it(P, gf); it; ++it)
+        if (!h.last_dofs.on_boundary[it.col()]) entries.emplace_back(slots.slot[gf], coarse.slot[it.col()], it.value());
+    }
+    level.P.resize(slots.free, coarse.free);
+    level.P.setFromTriplets(entries.begin(), entries.end());
+    const Eigen::VectorXd prolongated = P * h.last_coefficients;  // the coarse solution in the fine space
+    for (int gi = 0; gi < s.dofs.count; ++gi)
+      if (!s.dofs.on_boundary[gi]) uI(slots.slot[gi]) = prolongated(gi);
+    level.inverse_diagonal = Eigen::VectorXd(level.K.diagonal()).cwiseInverse();
+    h.levels.push_back(std::move(level));
+    s.cg_iterations = h.conjugate_gradients(F, uI, s.residual);
   }
   s.coefficients.resize(s.dofs.count);
   for (int gi = 0; gi < s.dofs.count; ++gi)
     s.coefficients(gi) = s.dofs.on_boundary[gi] ? uB(slots.slot[gi]) : uI(slots.slot[gi]);
+  h.last_mp = mp;
+  h.last_dofs = s.dofs;
+  h.last_coefficients = s.coefficients;
   return s;
+}
+
+PoissonSolution solve_poisson(const Multipatch& mp, const ScalarField& f, const ScalarField& g) {
+  return PoissonHierarchy(f, g).solve(mp);
 }
 
 double evaluate(const Multipatch& mp, const PoissonSolution& s, int patch, const Eigen::Vector3d& uvw) {

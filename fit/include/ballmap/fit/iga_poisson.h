@@ -4,6 +4,8 @@
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -33,6 +35,9 @@ struct PoissonSolution {
   MultipatchDofs dofs;
   Eigen::VectorXd coefficients;  // dofs.count: the coefficient of every global basis function
   int boundary_dofs = 0;         // functions fixed by the Dirichlet projection
+  std::string solver;            // of the free coefficients: "cholmod" or "pcg"
+  int cg_iterations = 0;         // pcg: iterations to the tolerance (cholmod: 0)
+  double residual = 0;           // ‖F − K u_I‖ / ‖F‖ of the free system as solved
 };
 
 // Solves −Δu = f on the physical domain of mp with u = g on mp.boundary in the isoparametric C0
@@ -40,10 +45,49 @@ struct PoissonSolution {
 // the trace space (mass matrix on the boundary sides with surface measure, (p+1)² Gauss points per
 // face element, Cholesky); the free ones solve the Galerkin system ∫∇φ_i·∇φ_j = ∫f φ_i − (boundary
 // lift) with (p+1)³ Gauss points per element and |det J| as the measure, by a sparse Cholesky
-// (CHOLMOD). Element matrices are computed in parallel and summed in a fixed order (the result does
-// not depend on the thread count). Throws std::invalid_argument if mp has no patch or no boundary
+// (CHOLMOD). Element matrices are computed in parallel; elements are summed colour by colour
+// (element index mod p_d+1 per direction: elements of one colour share no function), so the
+// result does not depend on the thread count. Throws std::invalid_argument if mp has no patch or no boundary
 // side, std::runtime_error if a factorization fails (e.g. a degenerate geometry).
 PoissonSolution solve_poisson(const Multipatch& mp, const ScalarField& f, const ScalarField& g);
+
+// The free-coefficient solver of PoissonHierarchy: a sparse Cholesky factorization (CHOLMOD) on
+// the first level and on every level with at most direct_max_free free functions; above that,
+// conjugate gradients preconditioned by one multigrid V-cycle (see PoissonHierarchy::solve),
+// stopped at ‖F − K u_I‖ <= cg_tolerance·‖F‖ (1e-12: the coefficients then differ from
+// CHOLMOD's by about 1e-10 relative, far below the discretization error of any level).
+struct PoissonSolverOptions {
+  int direct_max_free = 60000;
+  double cg_tolerance = 1e-12;
+  int cg_max_iterations = 500;  // std::runtime_error beyond
+  int smoothing_steps = 1;      // Gauss–Seidel sweeps before and after the coarse correction
+};
+
+// Solves −Δu = f with u = g on a sequence of geometries, each one (after the first) the previous
+// one refined uniformly once (refine_uniform on every patch), reusing the coarser levels: the
+// multigrid hierarchy of the PCG levels, and the coarser solution as the initial guess.
+class PoissonHierarchy {
+ public:
+  PoissonHierarchy(ScalarField f, ScalarField g, PoissonSolverOptions options = {});
+  ~PoissonHierarchy();
+  PoissonHierarchy(const PoissonHierarchy&) = delete;
+  PoissonHierarchy& operator=(const PoissonHierarchy&) = delete;
+
+  // The discrete problem is that of solve_poisson. A CHOLMOD level keeps its factorization and
+  // drops all coarser levels. A PCG level keeps its free stiffness matrix and the prolongation P
+  // from the previous level's free functions (multipatch_prolongation, free rows and columns);
+  // its preconditioner is the V-cycle over the levels down to the last CHOLMOD one: forward
+  // Gauss–Seidel, the Galerkin-restricted residual Pᵀr corrected on the coarser level (V-cycle or
+  // factorization), backward Gauss–Seidel: symmetric positive definite. CG starts from the
+  // previous level's solution prolongated (nested iteration). Throws std::invalid_argument as
+  // solve_poisson, or if a PCG level is not the previous geometry refined uniformly once;
+  // std::runtime_error if a factorization fails or CG does not reach the tolerance.
+  PoissonSolution solve(const Multipatch& mp);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // u_h at the parameter point uvw of patch `patch`.
 double evaluate(const Multipatch& mp, const PoissonSolution& s, int patch, const Eigen::Vector3d& uvw);
@@ -55,7 +99,8 @@ struct PoissonErrors {
   double h1_rel() const { return h1 / h1_norm; }
 };
 
-// By Gauss quadrature with p_max+2 points per direction and element (higher than the assembly's).
+// By Gauss quadrature with p_max+2 points per direction and element (higher than the assembly's),
+// elements in parallel, summed in element order.
 PoissonErrors poisson_errors(const Multipatch& mp, const PoissonSolution& s, const ManufacturedSolution& exact);
 
 struct IgaCheck {
@@ -64,6 +109,8 @@ struct IgaCheck {
   std::vector<double> l2_errors, h1_errors;  // per level, relative: ‖u − u_h‖/‖u‖, |u − u_h|₁/|u|₁
   std::vector<double> l2_rates, h1_rates;    // levels−1: log2(e_k / e_{k+1})
   std::vector<double> level_seconds;         // per level: refinement, solve and errors
+  std::vector<std::string> solvers;          // per level: PoissonSolution::solver ("cholmod", "pcg")
+  std::vector<int> cg_iterations;            // per level: PoissonSolution::cg_iterations (0: cholmod)
   double seconds = 0;
 };
 
@@ -71,8 +118,11 @@ struct IgaCheck {
 // (refine_uniform on every patch: the geometry stays the same, so the optimal isoparametric rates
 // p+1 in L2 and p in H1 apply). The two-argument form uses exp_sine_solution() rescaled to the
 // control points' bounding box (x̂ = (x − center)/(half its longest side): about the identity on
-// the spline unit ball), so the check means the same on a model of any size and position. Throws std::invalid_argument if levels < 1.
+// the spline unit ball), so the check means the same on a model of any size and position. The
+// levels are solved by one PoissonHierarchy with `options` (CHOLMOD on the small levels, PCG with
+// a multigrid V-cycle on the large ones). Throws std::invalid_argument if levels < 1.
 IgaCheck iga_check(const Multipatch& geometry, int levels);
-IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSolution& exact);
+IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSolution& exact,
+                   const PoissonSolverOptions& options = {});
 
 }  // namespace ballmap
