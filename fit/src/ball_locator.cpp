@@ -123,15 +123,14 @@ BallLocator::BallLocator(const TetMesh& mesh, int cells) : mesh_(mesh) {
 
 double BallLocator::polyhedron_radius(const Eigen::Vector3d& w) const {
   const auto vertex = [&](int t, int c) -> Eigen::Vector3d { return mesh_.V.row(mesh_.T(t, c)); };
-  // The hit point tω, t in [1 - gap, 1], lies in the bounding box of its triangle: the cells along
-  // that stretch of the ray (half-cell steps) hold it.
+  // The hit point tω, t in [1 - gap, 1], lies in the bounding box of its triangle, so in a cell of
+  // the box of cells spanned by the ray's two ends.
+  const Eigen::Vector3i c0 = cell_of((1 - gap_) * w), c1 = cell_of((1 + 1e-9) * w);
+  const Eigen::Vector3i lo = c0.cwiseMin(c1), hi = c0.cwiseMax(c1);
   std::vector<int> cells;
-  for (double t = 1;; t -= 0.5 * h_) {
-    const Eigen::Vector3i c = cell_of(std::max(t, 1 - gap_) * w);
-    const int q = cell_index(c(0), c(1), c(2));
-    if (std::find(cells.begin(), cells.end(), q) == cells.end()) cells.push_back(q);
-    if (t <= 1 - gap_) break;
-  }
+  for (int k = lo(2); k <= hi(2); ++k)
+    for (int j = lo(1); j <= hi(1); ++j)
+      for (int i = lo(0); i <= hi(0); ++i) cells.push_back(cell_index(i, j, k));
   for (int q : cells)
     for (int e = tri_offset_[q]; e < tri_offset_[q + 1]; ++e) {
       const int f = tri_list_[e], t = tri_tet_[f];
