@@ -184,7 +184,19 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     std::filesystem::create_directories(std::filesystem::path(cmd.vts).parent_path().empty()
                                             ? std::filesystem::path(".")
                                             : std::filesystem::path(cmd.vts).parent_path());
-    write_spline_vts(cmd.vts, spline);
+    // error: the distance from the spline to the map it fits, over the bounding-box diagonal.
+    SplineVtsOptions vts;
+    const double diagonal = (b.input.colwise().maxCoeff() - b.input.colwise().minCoeff()).norm();
+    vts.error = [&](int patch, const RowMatrixX3d& uvw, const RowMatrixX3d& x) {
+      RowMatrixX3d ball_points(uvw.rows(), 3);
+      for (Eigen::Index s = 0; s < uvw.rows(); ++s)
+        ball_points.row(s) = ball_layout_map(options.layout, patch, uvw.row(s).transpose()).transpose();
+      const RowMatrixX3d y = inverse_map_at(b.file.mesh, b.input, ball_points);
+      std::vector<double> e(uvw.rows());
+      for (Eigen::Index s = 0; s < uvw.rows(); ++s) e[s] = (x.row(s) - y.row(s)).norm() / diagonal;
+      return e;
+    };
+    write_spline_vts(cmd.vts, spline, vts);
     std::cerr << "wrote " << cmd.vts << "\n";
   }
   if (!cmd.vdb.empty()) {

@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   fit->add_option("BALL", fit_cmd.in, "ball mesh written by `map` (.vtu with point array 'source')")->required();
   fit->add_option("-o,--output", fit_cmd.out, "the spline as G+Smo XML")->required();
   fit->add_option("--mfem", fit_cmd.mfem, "also write an MFEM NURBS mesh (v1.0, patches)");
-  fit->add_option("--vts", fit_cmd.vts, "also write ParaView files: this .pvd with per-patch .vts (detJ, scaled_jacobian)");
+  fit->add_option("--vts", fit_cmd.vts, "also write ParaView files: this .pvd with per-patch .vts (detJ, scaled_jacobian, error: distance to the fitted map over the diagonal)");
   fit->add_option("--json", fit_cmd.json, "also write the spline as JSON (knots, degrees, control points, topology)");
   fit->add_option("--vdb", fit_cmd.vdb, "also write the sampled inverse map (ball -> solid, 65³ nodes over [-1,1]³, "
                                        "active in the ball) as an OpenVDB Vec3DGrid 'inverse_map'");

@@ -231,8 +231,11 @@ TEST(SplineVts, PatchesCarryJacobianAndErrorAndParseBack) {
   std::filesystem::create_directories(dir);
   SplineVtsOptions opts;
   opts.samples_per_element = 3;
-  opts.error = [](int patch, const Eigen::Vector3d& uvw, const Eigen::Vector3d& x) {
-    return (x - cubed_sphere_map(patch, uvw)).norm();
+  opts.error = [](int patch, const RowMatrixX3d& uvw, const RowMatrixX3d& x) {
+    std::vector<double> e;
+    for (Eigen::Index s = 0; s < uvw.rows(); ++s)
+      e.push_back((x.row(s).transpose() - cubed_sphere_map(patch, uvw.row(s).transpose())).norm());
+    return e;
   };
   const std::vector<std::string> written = write_spline_vts((dir / "spline.pvd").string(), mp, opts);
   EXPECT_EQ(written.size(), 2 * mp.patches.size() + 2);
@@ -270,7 +273,7 @@ TEST(SplineVts, PatchesCarryJacobianAndErrorAndParseBack) {
           EXPECT_NEAR(scaled[s], J.determinant() / (J.col(0).norm() * J.col(1).norm() * J.col(2).norm()), 1e-15);
           EXPECT_GT(scaled[s], 0);
           EXPECT_EQ(Eigen::Vector3d(xyz[3 * s], xyz[3 * s + 1], xyz[3 * s + 2]), V.point(uvw));
-          EXPECT_EQ(error[s], (V.point(uvw) - cubed_sphere_map(p, uvw)).norm());
+          EXPECT_NEAR(error[s], (V.point(uvw) - cubed_sphere_map(p, uvw)).norm(), 1e-15);
           EXPECT_LT(error[s], 0.05);
         }
     const std::string net_text = read_text((dir / ("spline-net" + std::to_string(p) + ".vts")).string());

@@ -86,6 +86,7 @@ std::vector<std::string> write_spline_vts(const std::string& pvd_path, const Mul
     std::vector<double> xyz;
     xyz.reserve(3 * count);
     NamedArray det{"detJ", 1, {}}, scaled{"scaled_jacobian", 1, {}}, error{"error", 1, {}};
+    RowMatrixX3d params(count, 3), points(count, 3);
     for (int k = 0; k < n[2]; ++k)
       for (int j = 0; j < n[1]; ++j)
         for (int i = 0; i < n[0]; ++i) {
@@ -97,10 +98,17 @@ std::vector<std::string> write_spline_vts(const std::string& pvd_path, const Mul
           const double norms = J.col(0).norm() * J.col(1).norm() * J.col(2).norm();
           det.values.push_back(d);
           scaled.values.push_back(norms > 0 ? d / norms : 0.0);
-          if (opts.error) error.values.push_back(opts.error(static_cast<int>(p), uvw, x));
+          params.row(det.values.size() - 1) = uvw.transpose();
+          points.row(det.values.size() - 1) = x.transpose();
         }
     std::vector<NamedArray> data{std::move(det), std::move(scaled)};
-    if (opts.error) data.push_back(std::move(error));
+    if (opts.error) {
+      error.values = opts.error(static_cast<int>(p), params, points);
+      if (error.values.size() != count)
+        throw std::invalid_argument("spline vts: the error function gave " + std::to_string(error.values.size()) +
+                                    " values for " + std::to_string(count) + " samples of patch " + std::to_string(p));
+      data.push_back(std::move(error));
+    }
     patch_files.push_back(stem + "-patch" + std::to_string(p) + ".vts");
     write_vts(patch_files.back(), n, xyz, data);
 

@@ -9,15 +9,17 @@
 
 #include <Eigen/Core>
 
+#include "ballmap/core/tet_mesh.h"
 #include "ballmap/fit/multipatch.h"
 
 namespace ballmap {
 
 struct SplineVtsOptions {
   int samples_per_element = 4;  // sample intervals per knot span and direction (>= 1)
-  // When set, the point array `error` holds error(patch, uvw, x) at each sample uvw with spline
-  // point x (e.g. the distance to the map the spline approximates).
-  std::function<double(int patch, const Eigen::Vector3d& uvw, const Eigen::Vector3d& x)> error;
+  // When set, the point array `error` holds error(patch, uvw, x)[s] at each sample s of the patch,
+  // uvw its parameters and x its spline points (in the grid's order, u fastest), e.g. the distance
+  // to the map the spline approximates; called once per patch, so it can evaluate in batches.
+  std::function<std::vector<double>(int patch, const RowMatrixX3d& uvw, const RowMatrixX3d& x)> error;
 };
 
 
