@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: GPL-3.0-or-later
-# `make bench`: runs `ballmap map` then `ballmap fit --iga-check 2` on every ../shared/data/tets/*_L.mesh
+# `make bench`: runs `ballmap map` then `ballmap fit --iga-check 3` on every ../shared/data/tets/*_L.mesh
 # and writes one JSON line per model (the reports plus wall time and peak memory) and Markdown
 # tables: the map and flip repair beside the paper's Table 1, the repair's p95 ratio, the fit. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB]
 import argparse
@@ -55,13 +55,13 @@ with open(lines_path, "w") as lines:
             rows.append({"model": name, "failed": err[-200:]})
             continue
         r = json.load(open(report))
-        # The spline of the inverse map and its Poisson check (two levels: a third costs minutes).
+        # The spline of the inverse map and its Poisson check over three levels (the third by multigrid PCG).
         fit_report = os.path.join(args.out, name + "-fit.json")
         t1 = time.perf_counter()
         with open(log_path, "a") as log:
             fit_code = subprocess.call([args.exe, "fit", os.path.join(args.out, name + ".vtu"), "-o",
                                         os.path.join(args.out, name + ".xml"), "--report", fit_report,
-                                        "--iga-check", "2"], stdout=subprocess.DEVNULL, stderr=log)
+                                        "--iga-check", "3"], stdout=subprocess.DEVNULL, stderr=log)
         if fit_code == 0:
             r.update(json.load(open(fit_report)))
             r["fit"]["wall_seconds"] = time.perf_counter() - t1
@@ -108,18 +108,40 @@ for r in rows:
         continue
     b, a = r["map"]["before_repair"]["p95_abs_log_volume_ratio"], r["map"]["p95_abs_log_volume_ratio"]
     md.append("| %s | %.3f | %.3f | %.2f |" % (r["model"], b, a, a / b))
-md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction) and iga-check (2 levels).", "",
-       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J | det J ≤ 0 points | iga L2 / H1 rate | iga s |",
-       "|---|---|---|---|---|---|---|---|---|---|"]
+md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction) and iga-check (3 levels: rates"
+       " level 0→1, 1→2). Done when: det J > 0 at every sampled point, boundary rms ≤ 0.5 % and max ≤ 2 % of the"
+       " diagonal, and the last L2 / H1 rates ≥ p + 1 − 0.15 / p − 0.15.", "",
+       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J | det J ≤ 0 points | iga L2 rates | iga H1 rates | iga s | done when |",
+       "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+
+def done_when(f, g):
+    """The issue's criteria this fit misses (empty: all met)."""
+    missed = []
+    if f["nonpositive_jacobian_points"] > 0:
+        missed.append("det J")
+    if f["boundary_rms_error_rel"] > 0.005:
+        missed.append("rms")
+    if f["boundary_max_error_rel"] > 0.02:
+        missed.append("max")
+    p = f["degree"]
+    if not g.get("l2_rates") or len(g["l2_rates"]) < 2:
+        missed.append("levels")
+    elif g["l2_rates"][-1] < p + 1 - 0.15 or g["h1_rates"][-1] < p - 0.15:
+        missed.append("rates")
+    return "yes" if not missed else "no: " + ", ".join(missed)
+
+
 for r in rows:
     if "failed" in r or "fit" not in r:
         continue
     f, g = r["fit"], r.get("iga_check", {})
-    rates = ("%.2f / %.2f" % (g["l2_rates"][-1], g["h1_rates"][-1])) if g.get("l2_rates") else "–"
-    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f | %d | %s | %.0f |" % (
+    l2 = ", ".join("%.2f" % x for x in g.get("l2_rates", [])) or "–"
+    h1 = ", ".join("%.2f" % x for x in g.get("h1_rates", [])) or "–"
+    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f | %d | %s | %s | %.0f | %s |" % (
         r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
-        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], f["nonpositive_jacobian_points"], rates,
-        g.get("seconds", 0)))
+        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], f["nonpositive_jacobian_points"], l2, h1,
+        g.get("seconds", 0), done_when(f, g)))
 md += ["", "Fitting the harmonic map vs the OMT map (same layout and control points).", "",
        "| model | boundary rms harmonic / OMT | boundary max harmonic / OMT | volume error harmonic / OMT | min scaled J harmonic / OMT | det J ≤ 0 points harmonic / OMT |",
        "|---|---|---|---|---|---|"]
