@@ -33,16 +33,68 @@ VolumeQuadrature::VolumeQuadrature(const TensorVolume& V, const std::array<int, 
   }
 }
 
-void element_points(const TensorVolume& V, const VolumeQuadrature& Q, const std::array<int, 3>& e, ElementPoints& out) {
+namespace {
+
+// Σ_a C_a N_a and its three parametric derivatives at every node of element e for the nl by m
+// coefficients C (row a = i + (p_u+1)(j + (p_v+1)k)): contracted one direction at a time. Outputs
+// are nq by m (node q = qa + n_u(qb + n_v qc)).
+void contract(const VolumeQuadrature& Q, const std::array<int, 3>& e, const Eigen::MatrixXd& C, Eigen::MatrixXd& value,
+              std::array<Eigen::MatrixXd, 3>& derivative) {
+  const auto& [Qu, Qv, Qw] = Q.directions;
+  const int nu = Qu.degree + 1, nv = Qv.degree + 1, nw = Qw.degree + 1;  // functions per direction
+  const int mu = Qu.points, mv = Qv.points, mw = Qw.points;              // nodes per direction
+  const int m = static_cast<int>(C.cols());
+  const double* Nu = &Qu.values[e[0] * mu * nu];
+  const double* Du = &Qu.derivatives[e[0] * mu * nu];
+  const double* Nv = &Qv.values[e[1] * mv * nv];
+  const double* Dv = &Qv.derivatives[e[1] * mv * nv];
+  const double* Nw = &Qw.values[e[2] * mw * nw];
+  const double* Dw = &Qw.derivatives[e[2] * mw * nw];
+  // Over u: A0 = Σ_i N_i C, A1 = Σ_i N'_i C, rows qa + mu(j + nv k).
+  Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(mu * nv * nw, m), A1 = Eigen::MatrixXd::Zero(mu * nv * nw, m);
+  for (int jk = 0; jk < nv * nw; ++jk)
+    for (int qa = 0; qa < mu; ++qa)
+      for (int i = 0; i < nu; ++i) {
+        A0.row(qa + mu * jk) += Nu[qa * nu + i] * C.row(i + nu * jk);
+        A1.row(qa + mu * jk) += Du[qa * nu + i] * C.row(i + nu * jk);
+      }
+  // Over v: B00 = Σ_j N_j A0, B10 = Σ_j N_j A1, B01 = Σ_j N'_j A0, rows qa + mu(qb + mv k).
+  Eigen::MatrixXd B00 = Eigen::MatrixXd::Zero(mu * mv * nw, m), B10 = B00, B01 = B00;
+  for (int k = 0; k < nw; ++k)
+    for (int qb = 0; qb < mv; ++qb)
+      for (int j = 0; j < nv; ++j) {
+        const double n = Nv[qb * nv + j], d = Dv[qb * nv + j];
+        for (int qa = 0; qa < mu; ++qa) {
+          const int to = qa + mu * (qb + mv * k), from = qa + mu * (j + nv * k);
+          B00.row(to) += n * A0.row(from);
+          B10.row(to) += n * A1.row(from);
+          B01.row(to) += d * A0.row(from);
+        }
+      }
+  // Over w.
+  value.setZero(mu * mv * mw, m);
+  for (auto& D : derivative) D.setZero(mu * mv * mw, m);
+  for (int qc = 0; qc < mw; ++qc)
+    for (int k = 0; k < nw; ++k) {
+      const double n = Nw[qc * nw + k], d = Dw[qc * nw + k];
+      for (int ab = 0; ab < mu * mv; ++ab) {
+        const int to = ab + mu * mv * qc, from = ab + mu * mv * k;
+        value.row(to) += n * B00.row(from);
+        derivative[0].row(to) += n * B10.row(from);
+        derivative[1].row(to) += n * B01.row(from);
+        derivative[2].row(to) += d * B00.row(from);
+      }
+    }
+}
+
+}  // namespace
+
+void element_geometry(const TensorVolume& V, const VolumeQuadrature& Q, const std::array<int, 3>& e, ElementGeometry& out) {
   const auto& [Qu, Qv, Qw] = Q.directions;
   const int p0 = Qu.degree, p1 = Qv.degree, p2 = Qw.degree;
   const int nl = (p0 + 1) * (p1 + 1) * (p2 + 1), nq = Qu.points * Qv.points * Qw.points;
   out.local.resize(nl);
-  out.dx.resize(nq);
-  out.points.resize(3, nq);
-  out.values.resize(nl, nq);
-  out.gradients.resize(3 * nq, nl);
-  Eigen::Matrix<double, Eigen::Dynamic, 3> X(nl, 3);  // the element's control points
+  Eigen::MatrixXd X(nl, 3);  // the element's control points
   int a = 0;
   for (int k = 0; k <= p2; ++k)
     for (int j = 0; j <= p1; ++j)
@@ -50,6 +102,42 @@ void element_points(const TensorVolume& V, const VolumeQuadrature& Q, const std:
         out.local[a] = V.index(Qu.span[e[0]] - p0 + i, Qv.span[e[1]] - p1 + j, Qw.span[e[2]] - p2 + k);
         X.row(a) = V.control.row(out.local[a]);
       }
+  Eigen::MatrixXd x;
+  std::array<Eigen::MatrixXd, 3> dx;  // nq by 3: ∂x/∂(direction d) at the nodes
+  contract(Q, e, X, x, dx);
+  out.points = x.transpose();
+  out.dx.resize(nq);
+  out.inverse_jacobians.resize(nq);
+  int q = 0;
+  for (int qc = 0; qc < Qw.points; ++qc)
+    for (int qb = 0; qb < Qv.points; ++qb)
+      for (int qa = 0; qa < Qu.points; ++qa, ++q) {
+        Eigen::Matrix3d J;  // column d: ∂x/∂(direction d)
+        for (int d = 0; d < 3; ++d) J.col(d) = dx[d].row(q).transpose();
+        out.dx(q) = Qu.weights[e[0] * Qu.points + qa] * Qv.weights[e[1] * Qv.points + qb] * Qw.weights[e[2] * Qw.points + qc] *
+                    std::abs(J.determinant());
+        out.inverse_jacobians[q] = J.inverse();
+      }
+}
+
+void element_field(const VolumeQuadrature& Q, const std::array<int, 3>& e, const ElementGeometry& g, const Eigen::VectorXd& c,
+                   Eigen::VectorXd& values, Eigen::Matrix3Xd& gradients) {
+  Eigen::MatrixXd u;
+  std::array<Eigen::MatrixXd, 3> du;  // nq by 1: ∂u/∂(direction d)
+  contract(Q, e, c, u, du);
+  values = u.col(0);
+  gradients.resize(3, u.rows());
+  for (int q = 0; q < u.rows(); ++q)
+    gradients.col(q) = g.inverse_jacobians[q].transpose() * Eigen::Vector3d(du[0](q, 0), du[1](q, 0), du[2](q, 0));
+}
+
+void element_points(const TensorVolume& V, const VolumeQuadrature& Q, const std::array<int, 3>& e, ElementPoints& out) {
+  element_geometry(V, Q, e, out);
+  const auto& [Qu, Qv, Qw] = Q.directions;
+  const int p0 = Qu.degree, p1 = Qv.degree, p2 = Qw.degree;
+  const int nl = (p0 + 1) * (p1 + 1) * (p2 + 1), nq = Qu.points * Qv.points * Qw.points;
+  out.values.resize(nl, nq);
+  out.gradients.resize(3 * nq, nl);
   Eigen::Matrix3Xd D(3, nl);  // ∂N_a/∂(u,v,w) at one node
   int q = 0;
   for (int qc = 0; qc < Qw.points; ++qc)
@@ -61,21 +149,19 @@ void element_points(const TensorVolume& V, const VolumeQuadrature& Q, const std:
         const double* dv = &Qv.derivatives[(e[1] * Qv.points + qb) * (p1 + 1)];
         const double* nw = &Qw.values[(e[2] * Qw.points + qc) * (p2 + 1)];
         const double* dw = &Qw.derivatives[(e[2] * Qw.points + qc) * (p2 + 1)];
-        a = 0;
+        int a = 0;
         for (int k = 0; k <= p2; ++k)
-          for (int j = 0; j <= p1; ++j)
+          for (int j = 0; j <= p1; ++j) {
+            const double vw = nv[j] * nw[k], dvw = dv[j] * nw[k], vdw = nv[j] * dw[k];
             for (int i = 0; i <= p0; ++i, ++a) {
-              out.values(a, q) = nu[i] * nv[j] * nw[k];
-              D(0, a) = du[i] * nv[j] * nw[k];
-              D(1, a) = nu[i] * dv[j] * nw[k];
-              D(2, a) = nu[i] * nv[j] * dw[k];
+              out.values(a, q) = nu[i] * vw;
+              D(0, a) = du[i] * vw;
+              D(1, a) = nu[i] * dvw;
+              D(2, a) = nu[i] * vdw;
             }
-        // Coefficient-based products: the inner size nl is too small for blocked GEMM to pay off.
-        const Eigen::Matrix3d J = D.lazyProduct(X).transpose();  // column d: ∂x/∂(direction d)
-        out.points.col(q) = X.transpose().lazyProduct(out.values.col(q));
-        out.dx(q) = Qu.weights[e[0] * Qu.points + qa] * Qv.weights[e[1] * Qv.points + qb] * Qw.weights[e[2] * Qw.points + qc] *
-                    std::abs(J.determinant());
-        out.gradients.middleRows<3>(3 * q).noalias() = J.inverse().transpose().lazyProduct(D);
+          }
+        // Coefficient-based product: the inner size 3 is too small for blocked GEMM to pay off.
+        out.gradients.middleRows<3>(3 * q).noalias() = out.inverse_jacobians[q].transpose().lazyProduct(D);
       }
 }
 

@@ -57,25 +57,25 @@ PoissonErrors poisson_errors(const Multipatch& mp, const PoissonSolution& s, con
   }
   std::vector<Eigen::Vector4d> sums(first.back());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, sums.size()), [&](const tbb::blocked_range<size_t>& range) {
-    ElementPoints ep;
-    Eigen::VectorXd c, uh, duh;  // the element's coefficients, u_h and its stacked gradients at the nodes
+    ElementGeometry g;
+    Eigen::VectorXd c, uh;  // the element's coefficients; u_h at the nodes
+    Eigen::Matrix3Xd duh;   // ∇u_h at the nodes
     for (size_t i = range.begin(); i < range.end(); ++i) {
       const size_t pi = std::upper_bound(first.begin(), first.end(), i) - first.begin() - 1;
-      const TensorVolume& V = mp.patches[pi];
       const VolumeQuadrature& Q = rules[pi];
-      element_points(V, Q, Q.element(static_cast<int>(i - first[pi])), ep);
-      c.resize(ep.local.size());
-      for (size_t a = 0; a < ep.local.size(); ++a) c(a) = s.coefficients(s.dofs.global[pi][ep.local[a]]);
-      uh.noalias() = ep.values.transpose() * c;
-      duh.noalias() = ep.gradients * c;
+      const std::array<int, 3> el = Q.element(static_cast<int>(i - first[pi]));
+      element_geometry(mp.patches[pi], Q, el, g);
+      c.resize(g.local.size());
+      for (size_t a = 0; a < g.local.size(); ++a) c(a) = s.coefficients(s.dofs.global[pi][g.local[a]]);
+      element_field(Q, el, g, c, uh, duh);
       Eigen::Vector4d t = Eigen::Vector4d::Zero();
-      for (int q = 0; q < ep.dx.size(); ++q) {
-        const Eigen::Vector3d x = ep.points.col(q);
+      for (int q = 0; q < g.dx.size(); ++q) {
+        const Eigen::Vector3d x = g.points.col(q);
         const double u = exact.u(x);
         const Eigen::Vector3d du = exact.gradient(x);
         const double e = u - uh(q);
-        const Eigen::Vector3d de = du - duh.segment<3>(3 * q);
-        t += ep.dx(q) * Eigen::Vector4d(e * e, de.squaredNorm(), u * u, du.squaredNorm());
+        const Eigen::Vector3d de = du - duh.col(q);
+        t += g.dx(q) * Eigen::Vector4d(e * e, de.squaredNorm(), u * u, du.squaredNorm());
       }
       sums[i] = t;
     }

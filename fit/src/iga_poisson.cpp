@@ -100,10 +100,11 @@ Eigen::VectorXd boundary_projection(const Multipatch& mp, const MultipatchDofs& 
 
 using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
-// The free-free stiffness pattern, all zeros, both triangles (row r holds its columns in
+// K := the free-free stiffness pattern, all zeros, both triangles (row r holds its columns in
 // increasing order): functions of a patch whose indices differ by at most p_d in every direction
-// (a superset of those sharing an element).
-RowMatrix free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& slots) {
+// (a superset of those sharing an element). Filled in place: Eigen 3.4's SparseMatrix has no
+// move constructor, and a copy of the finest matrix would double the peak memory.
+void free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& slots, RowMatrix& K) {
   std::vector<std::vector<int>> columns(slots.free);  // by row
   for (size_t pi = 0; pi < mp.patches.size(); ++pi) {
     const TensorVolume& V = mp.patches[pi];
@@ -131,7 +132,7 @@ RowMatrix free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const D
   }
   if (start[slots.free] > std::numeric_limits<int>::max())
     throw std::runtime_error("Poisson: " + std::to_string(start[slots.free]) + " stiffness entries exceed the index type");
-  RowMatrix K(slots.free, slots.free);
+  K.resize(slots.free, slots.free);
   K.resizeNonZeros(static_cast<Eigen::Index>(start[slots.free]));
   for (int r = 0; r <= slots.free; ++r) K.outerIndexPtr()[r] = static_cast<int>(start[r]);
   for (int r = 0; r < slots.free; ++r) {
@@ -139,7 +140,6 @@ RowMatrix free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const D
     std::vector<int>().swap(columns[r]);
   }
   std::fill(K.valuePtr(), K.valuePtr() + K.nonZeros(), 0.0);
-  return K;
 }
 
 // The free-free stiffness K (full rows) and the load F = ∫f φ_i − K_iB u_B of the free functions.
@@ -148,7 +148,7 @@ RowMatrix free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const D
 // parallel, every entry receiving at most one term per colour in colour order (deterministic).
 void assemble(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& slots, const Eigen::VectorXd& uB,
               const ScalarField& f, RowMatrix& K, Eigen::VectorXd& F) {
-  K = free_pattern(mp, dofs, slots);
+  free_pattern(mp, dofs, slots, K);
   F = Eigen::VectorXd::Zero(slots.free);
   const int* outer = K.outerIndexPtr();
   const int* inner = K.innerIndexPtr();
@@ -172,20 +172,19 @@ void assemble(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& 
               for (int e0 = c0; e0 < Q.elements(0); e0 += p[0] + 1) colour.push_back({e0, e1, e2});
           tbb::parallel_for(tbb::blocked_range<size_t>(0, colour.size()), [&](const tbb::blocked_range<size_t>& range) {
             ElementPoints ep;
-            Eigen::MatrixXd SG, Ke;                // √dx-weighted gradients; the lower triangle of ∫∇N_a·∇N_b
+            Eigen::MatrixXd Ke;                    // the lower triangle of ∫∇N_a·∇N_b
             Eigen::VectorXd fq;                    // dx·f at the nodes
             std::vector<std::pair<int, int>> free;  // (free slot, local index), by slot
             for (size_t ci = range.begin(); ci < range.end(); ++ci) {
               element_points(V, Q, colour[ci], ep);
               const int nl = static_cast<int>(ep.local.size()), nq = static_cast<int>(ep.dx.size());
-              SG = ep.gradients;
               fq.resize(nq);
               for (int q = 0; q < nq; ++q) {
-                SG.middleRows<3>(3 * q) *= std::sqrt(ep.dx(q));
+                ep.gradients.middleRows<3>(3 * q) *= std::sqrt(ep.dx(q));  // now √dx ∇N_a
                 fq(q) = ep.dx(q) * f(ep.points.col(q));
               }
               Ke.setZero(nl, nl);
-              Ke.selfadjointView<Eigen::Lower>().rankUpdate(SG.transpose());
+              Ke.selfadjointView<Eigen::Lower>().rankUpdate(ep.gradients.transpose());
               const Eigen::VectorXd Fe = ep.values * fq;
               free.clear();
               for (int a = 0; a < nl; ++a)
@@ -252,7 +251,7 @@ struct PoissonHierarchy::Impl {
   };
   ScalarField f, g;
   PoissonSolverOptions options;
-  std::vector<Level> levels;  // coarse to fine: levels[0] CHOLMOD, the others PCG
+  std::vector<std::unique_ptr<Level>> levels;  // coarse to fine: levels[0] CHOLMOD, the others PCG
   // The previous solve: its geometry, numbering and coefficients (for the next prolongation).
   Multipatch last_mp;
   MultipatchDofs last_dofs;
@@ -260,7 +259,7 @@ struct PoissonHierarchy::Impl {
 
   // x = B_l b: the V-cycle of level l (the factorization's solve on the CHOLMOD level).
   void precondition(size_t l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
-    const Level& L = levels[l];
+    const Level& L = *levels[l];
     if (L.factor) {
       x = L.factor->solve(b);
       return;
@@ -279,7 +278,7 @@ struct PoissonHierarchy::Impl {
 
   // Preconditioned CG on the finest level from x; returns the iterations, sets the relative residual.
   int conjugate_gradients(const Eigen::VectorXd& b, Eigen::VectorXd& x, double& relative_residual) const {
-    const RowMatrix& K = levels.back().K;
+    const RowMatrix& K = levels.back()->K;
     const double bnorm = b.norm();
     if (bnorm == 0) {
       x.setZero();
@@ -330,23 +329,23 @@ PoissonSolution PoissonHierarchy::solve(const Multipatch& mp) {
   const DofSlots slots(s.dofs);
   s.boundary_dofs = slots.boundary;
   const Eigen::VectorXd uB = boundary_projection(mp, s.dofs, slots, h.g);
-  Impl::Level level;
+  auto level = std::make_unique<Impl::Level>();
   Eigen::VectorXd F;
-  assemble(mp, s.dofs, slots, uB, h.f, level.K, F);
+  assemble(mp, s.dofs, slots, uB, h.f, level->K, F);
   Eigen::VectorXd uI = Eigen::VectorXd::Zero(slots.free);
   if (h.levels.empty() || slots.free <= h.options.direct_max_free) {
     s.solver = "cholmod";
     if (slots.free > 0) {
-      level.factor = std::make_unique<Cholesky>(Eigen::SparseMatrix<double>(level.K));
-      if (level.factor->info() != Eigen::Success)
+      level->factor = std::make_unique<Cholesky>(Eigen::SparseMatrix<double>(level->K));
+      if (level->factor->info() != Eigen::Success)
         throw std::runtime_error("Poisson: the stiffness matrix is not positive definite");
-      uI = level.factor->solve(F);
+      uI = level->factor->solve(F);
       Eigen::VectorXd r;
-      multiply(level.K, uI, r);
+      multiply(level->K, uI, r);
       s.residual = F.norm() > 0 ? (F - r).norm() / F.norm() : 0;
     }
-    level.K = RowMatrix();  // the factorization replaces it
-    h.levels.clear();        // and the coarser levels: the V-cycles stop here
+    level->K = RowMatrix();  // the factorization replaces it
+    h.levels.clear();         // and the coarser levels: the V-cycles stop here
     h.levels.push_back(std::move(level));
   } else {
     s.solver = "pcg";
@@ -358,12 +357,12 @@ PoissonSolution PoissonHierarchy::solve(const Multipatch& mp) {
       for (RowMatrix::InnerIterator it(P, gf); it; ++it)
         if (!h.last_dofs.on_boundary[it.col()]) entries.emplace_back(slots.slot[gf], coarse.slot[it.col()], it.value());
     }
-    level.P.resize(slots.free, coarse.free);
-    level.P.setFromTriplets(entries.begin(), entries.end());
+    level->P.resize(slots.free, coarse.free);
+    level->P.setFromTriplets(entries.begin(), entries.end());
     const Eigen::VectorXd prolongated = P * h.last_coefficients;  // the coarse solution in the fine space
     for (int gi = 0; gi < s.dofs.count; ++gi)
       if (!s.dofs.on_boundary[gi]) uI(slots.slot[gi]) = prolongated(gi);
-    level.inverse_diagonal = Eigen::VectorXd(level.K.diagonal()).cwiseInverse();
+    level->inverse_diagonal = Eigen::VectorXd(level->K.diagonal()).cwiseInverse();
     h.levels.push_back(std::move(level));
     s.cg_iterations = h.conjugate_gradients(F, uI, s.residual);
   }

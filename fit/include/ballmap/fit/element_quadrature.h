@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Element-by-element Gauss quadrature on a B-spline volume: the 1D basis tabulated once per
-// direction, then every element's functions, physical points, measures and gradients at once.
+// direction, then an element's geometry, a spline field or all its functions at every node.
 #pragma once
 
 #include <array>
@@ -32,13 +32,27 @@ struct VolumeQuadrature {
   std::array<int, 3> element(int e) const { return {e % elements(0), e / elements(0) % elements(1), e / (elements(0) * elements(1))}; }
 };
 
-// One element's nl = Π(p_d+1) functions at its nq = Π n_d Gauss points (both u fastest).
-struct ElementPoints {
-  std::vector<int> local;     // nl control indices of V
-  Eigen::VectorXd dx;         // nq: Gauss weight · |det J|
-  Eigen::Matrix3Xd points;    // 3 by nq: x at the nodes
+// The geometry at one element's nq = Π n_d Gauss points (u fastest) and its nl = Π(p_d+1)
+// functions (u fastest), by sum factorization over the tensor-product basis.
+struct ElementGeometry {
+  std::vector<int> local;                    // nl control indices of V
+  Eigen::VectorXd dx;                        // nq: Gauss weight · |det J|
+  Eigen::Matrix3Xd points;                   // 3 by nq: x at the nodes
+  std::vector<Eigen::Matrix3d> inverse_jacobians;  // nq: J^{-1} (J must be invertible)
+};
+
+// Fills `out` for element e of V (reusing its storage).
+void element_geometry(const TensorVolume& V, const VolumeQuadrature& Q, const std::array<int, 3>& e, ElementGeometry& out);
+
+// u_h = Σ_a c_a N_a over element e's functions (c: nl, in ElementGeometry::local's order) at the
+// nodes: values (nq) and physical gradients (3 by nq), by sum factorization.
+void element_field(const VolumeQuadrature& Q, const std::array<int, 3>& e, const ElementGeometry& g, const Eigen::VectorXd& c,
+                   Eigen::VectorXd& values, Eigen::Matrix3Xd& gradients);
+
+// The geometry and all functions' values and physical gradients at one element's nodes.
+struct ElementPoints : ElementGeometry {
   Eigen::MatrixXd values;     // nl by nq: N_a at node q
-  Eigen::MatrixXd gradients;  // 3nq by nl: rows 3q..3q+2 are ∇_x N_a at node q (J must be invertible)
+  Eigen::MatrixXd gradients;  // 3nq by nl: rows 3q..3q+2 are ∇_x N_a at node q
 };
 
 // Fills `out` for element e of V (reusing its storage).

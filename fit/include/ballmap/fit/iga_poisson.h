@@ -57,7 +57,7 @@ PoissonSolution solve_poisson(const Multipatch& mp, const ScalarField& f, const 
 // stopped at ‖F − K u_I‖ <= cg_tolerance·‖F‖ (1e-12: the coefficients then differ from
 // CHOLMOD's by about 1e-10 relative, far below the discretization error of any level).
 struct PoissonSolverOptions {
-  int direct_max_free = 60000;
+  int direct_max_free = 20000;
   double cg_tolerance = 1e-12;
   int cg_max_iterations = 500;  // std::runtime_error beyond
   int smoothing_steps = 1;      // Gauss–Seidel sweeps before and after the coarse correction
