@@ -54,21 +54,24 @@ JacobianStats gauss_jacobian_stats(const Multipatch& mp, int n) {
   return acc.result();
 }
 
-JacobianStats uniform_jacobian_stats(const Multipatch& mp, int m) {
+std::vector<double> uniform_sample_parameters(const BSplineBasis& basis, int m) {
   if (m < 2) throw std::invalid_argument("uniform Jacobian sample: " + std::to_string(m) + " points per direction (need >= 2)");
+  std::vector<double> t(m);
+  for (int i = 0; i < m; ++i) t[i] = basis.lo() + (basis.hi() - basis.lo()) * i / (m - 1);
+  return t;
+}
+
+JacobianStats uniform_jacobian_stats(const Multipatch& mp, int m) {
   JacobianAccumulator acc;
   for (const TensorVolume& V : mp.patches) {
     double parameter_volume = 1;
     for (const BSplineBasis& b : V.bases) parameter_volume *= b.hi() - b.lo();
     const double w = parameter_volume / (static_cast<double>(m) * m * m);
+    const std::vector<double> u = uniform_sample_parameters(V.bases[0], m), v = uniform_sample_parameters(V.bases[1], m),
+                              s = uniform_sample_parameters(V.bases[2], m);
     for (int k = 0; k < m; ++k)
       for (int j = 0; j < m; ++j)
-        for (int i = 0; i < m; ++i) {
-          Eigen::Vector3d uvw;
-          const int ijk[3] = {i, j, k};
-          for (int d = 0; d < 3; ++d) uvw(d) = V.bases[d].lo() + (V.bases[d].hi() - V.bases[d].lo()) * ijk[d] / (m - 1);
-          acc.add(V.jacobian(uvw), w);
-        }
+        for (int i = 0; i < m; ++i) acc.add(V.jacobian(Eigen::Vector3d(u[i], v[j], s[k])), w);
   }
   return acc.result();
 }

@@ -3,6 +3,8 @@
 // ∫det J, the extreme and non-positive values of det J, and the scaled Jacobian.
 #pragma once
 
+#include <vector>
+
 #include "ballmap/fit/multipatch.h"
 
 namespace ballmap {
@@ -21,7 +23,12 @@ struct JacobianStats {
 JacobianStats gauss_jacobian_stats(const Multipatch& mp, int n);
 
 // Over the m³ points of the uniform grid of every patch's parameter box, corners and sides
-// included (m >= 2); volume is the mean det J times the parameter volume, a rough estimate.
+// included (m >= 2): the products of uniform_sample_parameters of the three directions, u fastest.
+// volume is the mean det J times the parameter volume, a rough estimate.
 JacobianStats uniform_jacobian_stats(const Multipatch& mp, int m);
+
+// The m parameters lo + (hi - lo) i / (m - 1), i = 0 .. m-1, of basis's range: one direction of
+// uniform_jacobian_stats's grid. Throws std::invalid_argument if m < 2.
+std::vector<double> uniform_sample_parameters(const BSplineBasis& basis, int m);
 
 }  // namespace ballmap
