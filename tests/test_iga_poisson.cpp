@@ -276,6 +276,18 @@ TEST(IgaPoisson, OptimalRatesWithPcgOnTheCubedSphereBall) {
   }
 }
 
+TEST(IgaPoisson, FourLevelsWithTheDefaultSolver) {
+  // 2 -> 16 elements per patch direction: the last level (about 48k functions) is above the
+  // CHOLMOD threshold and solved by PCG with the level-2 factorization as coarse solve.
+  const IgaCheck r = iga_check(cubed_sphere_ball(3, 2), 4);
+  EXPECT_EQ(r.solvers, (std::vector<std::string>{"cholmod", "cholmod", "cholmod", "pcg"}));
+  EXPECT_GT(r.dofs[3], PoissonSolverOptions{}.direct_max_free);
+  EXPECT_GT(r.cg_iterations[3], 0);
+  ASSERT_EQ(r.l2_rates.size(), 3u);
+  EXPECT_GE(r.l2_rates.back(), 4 - 0.15);
+  EXPECT_GE(r.h1_rates.back(), 3 - 0.15);
+}
+
 TEST(IgaPoisson, PcgDoesNotDependOnTheThreadCount) {
   const Multipatch coarse = cubed_sphere_ball(2, 2);
   Multipatch fine = coarse;

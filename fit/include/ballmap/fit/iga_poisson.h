@@ -59,7 +59,7 @@ PoissonSolution solve_poisson(const Multipatch& mp, const ScalarField& f, const 
 struct PoissonSolverOptions {
   int direct_max_free = 20000;
   double cg_tolerance = 1e-12;
-  int cg_max_iterations = 500;  // std::runtime_error beyond
+  int cg_max_iterations = 1000;  // std::runtime_error beyond (a folded fit, elephant_L: ~300)
   int smoothing_steps = 1;      // Gauss–Seidel sweeps before and after the coarse correction
 };
 
