@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // untangle_spline: the analytic gradient of its energy against finite differences, a folded
-// seven-patch ball made valid with its boundary and interfaces kept, a valid one left untouched.
+// seven-patch ball made valid with its boundary and interfaces kept, a fold that only the uniform
+// sample sees repaired on both samples, a valid one left untouched.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,17 +24,40 @@ Multipatch folded_ball() {
   return mp;
 }
 
+// The exact ball with the control point of shell patch 1 next to the sphere (w = count - 2) pushed
+// 1.6 times their distance beyond its boundary neighbour: det J < 0 on the sphere between the Gauss
+// points, at uniform points only.
+Multipatch folded_at_sphere() {
+  Multipatch mp = cubed_sphere_ball(3, 3);
+  TensorVolume& shell = mp.patches[1];
+  const int n = shell.count(2);
+  const int inner = shell.index(2, 2, n - 2), outer = shell.index(2, 2, n - 1);
+  shell.control.row(inner) += 2.6 * (shell.control.row(outer) - shell.control.row(inner));
+  return mp;
+}
+
+// Expects every boundary control point of fit as in before.
+void expect_boundary_kept(const Multipatch& fit, const Multipatch& before) {
+  const MultipatchDofs dofs = number_dofs(before);
+  for (size_t p = 0; p < fit.patches.size(); ++p)
+    for (int a = 0; a < fit.patches[p].control.rows(); ++a)
+      if (dofs.on_boundary[dofs.global[p][a]]) {
+        EXPECT_TRUE(fit.patches[p].control.row(a) == before.patches[p].control.row(a)) << "patch " << p << " point " << a;
+      }
+}
+
 void expect_same_controls(const Multipatch& a, const Multipatch& b) {
   ASSERT_EQ(a.patches.size(), b.patches.size());
   for (size_t p = 0; p < a.patches.size(); ++p) EXPECT_TRUE(a.patches[p].control == b.patches[p].control) << "patch " << p;
 }
 
-TEST(SplineUntangle, GradientMatchesFiniteDifferences) {
+// uniform: 0, the Gauss points only; else also every point of the uniform³ grid of each patch.
+void expect_gradient_matches_finite_differences(int uniform) {
   const Multipatch ball = cubed_sphere_ball(3, 3);
   Multipatch fit = folded_ball();
   const double eps = 0.3;  // regularized: finite also where det J < 0
   Eigen::VectorXd gradient;
-  spline_untangle_energy(fit, ball, eps, 0, &gradient);
+  spline_untangle_energy(fit, ball, eps, uniform, &gradient);
   const MultipatchDofs dofs = number_dofs(fit);
   std::vector<int> unknown_dof;  // unknown -> global dof
   for (int g = 0; g < dofs.count; ++g)
@@ -56,12 +80,22 @@ TEST(SplineUntangle, GradientMatchesFiniteDifferences) {
     const int u = static_cast<int>(std::lower_bound(unknown_dof.begin(), unknown_dof.end(), g) - unknown_dof.begin());
     ASSERT_EQ(unknown_dof[u], g);
     for (int d = 0; d < 3; ++d) {
-      const double fd = (spline_untangle_energy(shifted(g, d, h), ball, eps, 0, nullptr) -
-                         spline_untangle_energy(shifted(g, d, -h), ball, eps, 0, nullptr)) /
+      const double fd = (spline_untangle_energy(shifted(g, d, h), ball, eps, uniform, nullptr) -
+                         spline_untangle_energy(shifted(g, d, -h), ball, eps, uniform, nullptr)) /
                         (2 * h);
       EXPECT_NEAR(gradient(3 * u + d), fd, 1e-6 * scale) << "dof " << g << " coordinate " << d;
     }
   }
+}
+
+TEST(SplineUntangle, GradientMatchesFiniteDifferences) { expect_gradient_matches_finite_differences(0); }
+
+TEST(SplineUntangle, GradientWithUniformPointsMatchesFiniteDifferences) {
+  const Multipatch ball = cubed_sphere_ball(3, 3);
+  // The energy grows by the uniform points' terms.
+  EXPECT_GT(spline_untangle_energy(folded_ball(), ball, 0.3, 7, nullptr),
+            spline_untangle_energy(folded_ball(), ball, 0.3, 0, nullptr));
+  expect_gradient_matches_finite_differences(7);
 }
 
 TEST(SplineUntangle, UnfoldsAndKeepsBoundaryAndInterfaces) {
@@ -76,14 +110,35 @@ TEST(SplineUntangle, UnfoldsAndKeepsBoundaryAndInterfaces) {
   EXPECT_EQ(r.nonpositive_after, 0);
   EXPECT_GT(r.min_det_after, 0);
   EXPECT_GT(r.lbfgs_iterations, 0);
-  EXPECT_EQ(gauss_jacobian_stats(fit, 4).nonpositive, 0);
-  const MultipatchDofs dofs = number_dofs(before);
-  for (size_t p = 0; p < fit.patches.size(); ++p)
-    for (int a = 0; a < fit.patches[p].control.rows(); ++a)
-      if (dofs.on_boundary[dofs.global[p][a]]) {
-        EXPECT_TRUE(fit.patches[p].control.row(a) == before.patches[p].control.row(a)) << "patch " << p << " point " << a;
-      }
+  EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  EXPECT_EQ(uniform_jacobian_stats(fit, 25).nonpositive, 0);
+  expect_boundary_kept(fit, before);
   EXPECT_EQ(build_multipatch(fit.patches, 0).interfaces.size(), 18u);
+}
+
+// A fold that spline_quality's defaults (degree 3, 3 elements: 5³ Gauss points per element, 25³
+// uniform points per patch) find on the uniform sample only: det J > 0 at every Gauss point, so an
+// untangling over the Gauss points alone leaves it.
+TEST(SplineUntangle, UnfoldsWhatOnlyTheUniformSampleSees) {
+  const Multipatch ball = cubed_sphere_ball(3, 3);
+  Multipatch fit = folded_at_sphere();
+  const Multipatch before = fit;
+  ASSERT_EQ(gauss_jacobian_stats(fit, 4).nonpositive, 0);
+  ASSERT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  ASSERT_GT(uniform_jacobian_stats(fit, 25).nonpositive, 0);
+  const SplineUntangleResult r = untangle_spline(fit, ball);
+  EXPECT_EQ(r.nonpositive_before, 0);
+  EXPECT_EQ(r.uniform_points, 7L * 25 * 25 * 25);
+  EXPECT_EQ(r.uniform_nonpositive_before, uniform_jacobian_stats(before, 25).nonpositive);
+  EXPECT_LT(r.min_uniform_det_before, 0);
+  EXPECT_TRUE(r.success);
+  EXPECT_GT(r.active_points, 0);
+  EXPECT_EQ(r.nonpositive_after, 0);
+  EXPECT_EQ(r.uniform_nonpositive_after, 0);
+  EXPECT_GT(r.min_uniform_det_after, 0);
+  EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  EXPECT_EQ(uniform_jacobian_stats(fit, 25).nonpositive, 0);
+  expect_boundary_kept(fit, before);
 }
 
 TEST(SplineUntangle, LeavesAValidSplineUntouched) {
@@ -93,6 +148,7 @@ TEST(SplineUntangle, LeavesAValidSplineUntouched) {
   EXPECT_TRUE(r.success);
   EXPECT_EQ(r.nonpositive_before, 0);
   EXPECT_EQ(r.nonpositive_after, 0);
+  EXPECT_EQ(r.uniform_nonpositive_before, 0);
   EXPECT_EQ(r.lbfgs_iterations, 0);
   EXPECT_NEAR(r.min_det_before, 1, 0.5);  // D is relative: about 1 on the exact ball
   expect_same_controls(fit, ball);

@@ -18,6 +18,7 @@
 
 #include "ballmap/core/foldover_free.h"
 #include "ballmap/fit/gauss_legendre.h"
+#include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/multipatch_dofs.h"
 
 namespace ballmap {
@@ -25,49 +26,150 @@ namespace ballmap {
 namespace {
 
 constexpr double kTheta = 0.8;
-// As flipfix's untangle: D is relative to the mean volume ratio, so ε = 1 is the scale of a good point.
-constexpr double kInitialEps = 1;
 constexpr double kBarrierEps = 0;  // E_0 is +∞ (a failed evaluation) unless every D > 0
 constexpr int kMaxOuterIterations = 100;
-constexpr int kMaxLbfgsIterations = 300;
+constexpr int kPolishSolves = 3;  // solves after the first state with det J > 0 at every check point
+constexpr int kMaxLbfgsIterations = 100;  // per solve: the uniform sample is checked after each
 constexpr double kEnergyTolerance = 1e-3;
+// A check point enters the energy where D <= kActiveBelow: folded, or close enough to fold when
+// its neighbours are pushed.
+constexpr double kActiveBelow = 0.05;
 
-// The Gauss nodes of one direction of a patch (all elements, ascending) and the basis functions
-// nonzero there.
+// Nodes of one direction of a patch (ascending) and the basis functions nonzero there.
 struct DirectionTable {
-  std::vector<double> node, weight;  // nodes
+  std::vector<double> node, weight;  // nodes; weight: the Gauss weights (empty for the uniform sample)
   std::vector<int> first;            // nodes: index of the first nonzero function (span - p)
+  std::vector<double> length;        // nodes: the length of the knot span (element) holding the node
   Eigen::MatrixXd value, slope;      // p+1 by nodes: N and N' of functions first .. first + p
 };
 
-DirectionTable direction_table(const BSplineBasis& basis, int n) {
+DirectionTable direction_table(const BSplineBasis& basis, std::vector<double> node, std::vector<double> weight) {
   DirectionTable t;
-  const std::vector<double> b = basis.breakpoints();
-  for (size_t e = 0; e + 1 < b.size(); ++e) {
-    Eigen::VectorXd x, w;
-    gauss_legendre(n, b[e], b[e + 1], x, w);
-    t.node.insert(t.node.end(), x.begin(), x.end());
-    t.weight.insert(t.weight.end(), w.begin(), w.end());
-  }
+  t.node = std::move(node);
+  t.weight = std::move(weight);
   const int p = basis.degree(), m = static_cast<int>(t.node.size());
   t.first.resize(m);
+  t.length.resize(m);
   t.value.resize(p + 1, m);
   t.slope.resize(p + 1, m);
   for (int q = 0; q < m; ++q) {
     const int span = basis.span(t.node[q]);
     const Eigen::MatrixXd D = basis.derivatives(span, t.node[q], 1);
     t.first[q] = span - p;
+    t.length[q] = basis.knots()[span + 1] - basis.knots()[span];
     t.value.col(q) = D.row(0).transpose();
     t.slope.col(q) = D.row(1).transpose();
   }
   return t;
 }
 
-// One patch's Gauss points, u fastest (for_each_gauss_point order), and its unknowns.
+// The n Gauss nodes of every element of one direction, ascending, with their weights.
+DirectionTable gauss_table(const BSplineBasis& basis, int n) {
+  std::vector<double> node, weight;
+  const std::vector<double> b = basis.breakpoints();
+  for (size_t e = 0; e + 1 < b.size(); ++e) {
+    Eigen::VectorXd x, w;
+    gauss_legendre(n, b[e], b[e + 1], x, w);
+    node.insert(node.end(), x.begin(), x.end());
+    weight.insert(weight.end(), w.begin(), w.end());
+  }
+  return direction_table(basis, std::move(node), std::move(weight));
+}
+
+// det J at every node triple (i fastest) of the tables t of the volume with V's bases and control
+// points C, by sum factorization: S·(i, b, c) = Σ_a (N, N')_a(u_i) P_abc, T··(i, j, c) = Σ_b ...,
+// then the columns of J = Σ_c ....
+std::vector<double> grid_dets(const TensorVolume& V, const Eigen::MatrixX3d& C, const std::array<DirectionTable, 3>& t) {
+  const int nu = static_cast<int>(t[0].node.size()), nv = static_cast<int>(t[1].node.size());
+  const int nw = static_cast<int>(t[2].node.size()), cv = V.count(1), cw = V.count(2);
+  const int m0 = static_cast<int>(t[0].value.rows()), m1 = static_cast<int>(t[1].value.rows());
+  const int m2 = static_cast<int>(t[2].value.rows());
+  using Vectors = std::vector<Eigen::Vector3d>;
+  Vectors S0(static_cast<size_t>(nu) * cv * cw), S1(S0.size());
+  for (int c = 0; c < cw; ++c)
+    for (int b = 0; b < cv; ++b)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+        for (int a = 0; a < m0; ++a) {
+          const Eigen::Vector3d P = C.row(V.index(t[0].first[i] + a, b, c)).transpose();
+          s0 += t[0].value(a, i) * P;
+          s1 += t[0].slope(a, i) * P;
+        }
+        S0[i + static_cast<size_t>(nu) * (b + cv * c)] = s0, S1[i + static_cast<size_t>(nu) * (b + cv * c)] = s1;
+      }
+  Vectors T00(static_cast<size_t>(nu) * nv * cw), T01(T00.size()), T10(T00.size());
+  for (int c = 0; c < cw; ++c)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+        for (int b = 0; b < m1; ++b) {
+          const size_t s = i + static_cast<size_t>(nu) * (t[1].first[j] + b + cv * c);
+          t00 += t[1].value(b, j) * S0[s];
+          t01 += t[1].slope(b, j) * S0[s];
+          t10 += t[1].value(b, j) * S1[s];
+        }
+        const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * c);
+        T00[r] = t00, T01[r] = t01, T10[r] = t10;
+      }
+  std::vector<double> det(static_cast<size_t>(nu) * nv * nw);
+  for (int k = 0; k < nw; ++k)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+        for (int c = 0; c < m2; ++c) {
+          const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * (t[2].first[k] + c));
+          J.col(0) += t[2].value(c, k) * T10[r];
+          J.col(1) += t[2].value(c, k) * T01[r];
+          J.col(2) += t[2].slope(c, k) * T00[r];
+        }
+        det[i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * k)] = J.determinant();
+      }
+  return det;
+}
+
+// The gradients ∇N = (N'_a N_b N_c, N_a N'_b N_c, N_a N_b N'_c) of the (p+1)³ functions nonzero at
+// node (i, j, k) of the tables t, a fastest, with their control indices in V:
+// J = Σ P_abc ∇N_abcᵀ there.
+void node_gradients(const TensorVolume& V, const std::array<DirectionTable, 3>& t, int i, int j, int k,
+                    std::vector<Eigen::Vector3d>& gradient, std::vector<int>& control) {
+  const int m0 = static_cast<int>(t[0].value.rows()), m1 = static_cast<int>(t[1].value.rows());
+  const int m2 = static_cast<int>(t[2].value.rows());
+  gradient.clear();
+  control.clear();
+  for (int c = 0; c < m2; ++c)
+    for (int b = 0; b < m1; ++b)
+      for (int a = 0; a < m0; ++a) {
+        const double Na = t[0].value(a, i), Nb = t[1].value(b, j), Nc = t[2].value(c, k);
+        gradient.emplace_back(t[0].slope(a, i) * Nb * Nc, Na * t[1].slope(b, j) * Nc, Na * Nb * t[2].slope(c, k));
+        control.push_back(V.index(t[0].first[i] + a, t[1].first[j] + b, t[2].first[k] + c));
+      }
+}
+
+// A tensor grid of points of one patch where det J is checked (spline_quality's Gauss points or
+// its uniform sample) and which of them are in the energy.
+struct CheckGrid {
+  std::array<DirectionTable, 3> dirs;
+  std::vector<double> ball_det;  // points (u fastest): det J_ball
+  std::vector<char> is_active;   // points: in the energy
+  bool may_activate = true;      // false for Gauss points the energy already has
+};
+
+// A check point in the energy: its grid (0: Gauss, 1: uniform) and index there (u fastest), its
+// J_ball⁻¹ c and its weight.
+struct ActivePoint {
+  int grid = 0, point = 0;
+  Eigen::Matrix3d normalize;
+  double weight = 0;
+};
+
+// One patch's Gauss points of the energy, u fastest (for_each_gauss_point order), its check
+// grids with the points of them in the energy, and its unknowns.
 struct PatchPoints {
   std::array<DirectionTable, 3> dirs;
   std::vector<Eigen::Matrix3d> normalize;  // points: J_ball⁻¹ c, so J = J_fit · normalize
   std::vector<double> weight;              // points: w_g det J_ball
+  std::array<CheckGrid, 2> checks;         // spline_quality's Gauss points, its uniform sample
+  std::vector<ActivePoint> active;         // the check points in the energy
   std::vector<int> free;                   // control index -> unknown (free dof) or -1 (fixed)
 };
 
@@ -183,6 +285,27 @@ class SplineEnergy {
         }
   }
 
+  // f(A, J, G) at every active check point A of patch p (J = J_fit · A.normalize), which may set
+  // G = dE/dJ_fit (zero if not set); with grad non-null grad += G ∇N_a for the functions there.
+  template <class F>
+  void for_each_active_point(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const {
+    const PatchPoints& P = points_[p];
+    const TensorVolume& V = fit_.patches[p];
+    std::vector<Eigen::Vector3d> dN;
+    std::vector<int> control;
+    for (const ActivePoint& A : P.active) {
+      const std::array<DirectionTable, 3>& t = P.checks[A.grid].dirs;
+      const int mu = static_cast<int>(t[0].node.size()), mv = static_cast<int>(t[1].node.size());
+      node_gradients(V, t, A.point % mu, (A.point / mu) % mv, A.point / (mu * mv), dN, control);
+      Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
+      for (size_t q = 0; q < dN.size(); ++q) J_fit += controls.row(control[q]).transpose() * dN[q].transpose();
+      Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+      f(A, J_fit * A.normalize, G);
+      if (grad)
+        for (size_t q = 0; q < dN.size(); ++q) grad->row(control[q]) += (G * dN[q]).transpose();
+    }
+  }
+
   // E_ε(x); with gradient non-null also dE/dx (overwritten). Patches run in parallel, each into
   // its own buffer, summed in patch order: the result does not depend on the scheduling.
   double evaluate(const double* x, double eps, double* gradient) const {
@@ -192,12 +315,20 @@ class SplineEnergy {
     tbb::parallel_for(0, n, [&](int p) {
       const PatchPoints& P = points_[p];
       if (gradient) grad[p].setZero(fit_.patches[p].control.rows(), 3);
-      for_each_element(p, controls(p, x), gradient ? &grad[p] : nullptr,
-                       [&](int g, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
-                         Eigen::Matrix3d dJ;
-                         energy[p] += foldover_free_energy(J, kTheta, eps, P.weight[g], gradient ? &dJ : nullptr);
-                         if (gradient) dJ_fit = dJ * P.normalize[g].transpose();  // J = J_fit · normalize
-                       });
+      const Eigen::MatrixX3d C = controls(p, x);
+      // Adds w E(J) for J = J_fit · normalize and sets dJ_fit = dE/dJ_fit.
+      const auto term = [&](const Eigen::Matrix3d& J, const Eigen::Matrix3d& normalize, double w, Eigen::Matrix3d& dJ_fit) {
+        Eigen::Matrix3d dJ;
+        energy[p] += foldover_free_energy(J, kTheta, eps, w, gradient ? &dJ : nullptr);
+        if (gradient) dJ_fit = dJ * normalize.transpose();
+      };
+      for_each_element(p, C, gradient ? &grad[p] : nullptr, [&](int g, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
+        term(J, P.normalize[g], P.weight[g], dJ_fit);
+      });
+      for_each_active_point(p, C, gradient ? &grad[p] : nullptr,
+                            [&](const ActivePoint& A, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
+                              term(J, A.normalize, A.weight, dJ_fit);
+                            });
     });
     double total = 0;
     for (int p = 0; p < n; ++p) total += energy[p];
@@ -211,17 +342,29 @@ class SplineEnergy {
     return total;
   }
 
-  // The number of Gauss points with D <= 0 and the smallest D.
+  // The number of points of the energy (Gauss and active check points) with D <= 0 and the smallest D.
   std::pair<long, double> det_stats(const double* x) const {
     long nonpositive = 0;
     double min_det = std::numeric_limits<double>::infinity();
-    for (int p = 0; p < static_cast<int>(points_.size()); ++p)
-      for_each_element(p, controls(p, x), nullptr, [&](int, const Eigen::Matrix3d& J, Eigen::Matrix3d&) {
-        const double D = J.determinant();
-        min_det = std::min(min_det, D);
-        if (D <= 0) ++nonpositive;
-      });
+    const auto count = [&](const Eigen::Matrix3d& J) {
+      const double D = J.determinant();
+      min_det = std::min(min_det, D);
+      if (D <= 0) ++nonpositive;
+    };
+    for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
+      const Eigen::MatrixX3d C = controls(p, x);
+      for_each_element(p, C, nullptr, [&](int, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+      for_each_active_point(p, C, nullptr, [&](const ActivePoint&, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+    }
     return {nonpositive, min_det};
+  }
+
+  // det J_fit at every point of check grid `grid` of every patch (patch by patch, u fastest), in parallel.
+  std::vector<std::vector<double>> check_dets(const double* x, int grid) const {
+    std::vector<std::vector<double>> det(points_.size());
+    tbb::parallel_for(0, static_cast<int>(points_.size()),
+                      [&](int p) { det[p] = grid_dets(fit_.patches[p], controls(p, x), points_[p].checks[grid].dirs); });
+    return det;
   }
 
  private:
@@ -260,26 +403,31 @@ bool same_bases(const TensorVolume& a, const TensorVolume& b) {
   return true;
 }
 
-// The Gauss points of fit (n per element direction) with their normalized ball Jacobians, and the
-// unknowns: the interior global dofs in global order; x (3 unknowns) from their first copies.
+// The energy's Gauss points of fit (p + 1 per element direction) with their normalized ball
+// Jacobians, its check grids (n Gauss points per element direction, m uniform points per patch
+// direction; none active yet), and the unknowns: the interior global dofs in global order; x (3
+// unknowns) from their first copies.
 struct UntangleSetup {
   std::vector<PatchPoints> points;
-  int n = 0;  // Gauss points per element direction
+  int n = 0;          // the energy's Gauss points per element direction
+  double cube = 0;    // c³: D = det J_fit c³ / det J_ball
   int unknowns = 0;
   std::vector<double> x;
 };
 
-UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n) {
+UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n, int m) {
   const int n_patches = static_cast<int>(fit.patches.size());
   if (n_patches == 0 || ball.patches.size() != fit.patches.size())
     throw std::invalid_argument("untangle spline: the fit and the ball layout have different patch counts");
   for (int p = 0; p < n_patches; ++p)
     if (!same_bases(fit.patches[p], ball.patches[p]))
       throw std::invalid_argument("untangle spline: patch " + std::to_string(p) + " of the fit and the ball differ in bases");
-  if (n <= 0)
-    for (const BSplineBasis& b : fit.patches[0].bases) n = std::max(n, b.degree() + 1);
+  // The defaults of spline_quality: 3p/2 + 1 Gauss points per element, 8 uniform points per element + 1.
+  const BSplineBasis& b0 = fit.patches[0].bases[0];
+  if (n <= 0) n = (3 * b0.degree()) / 2 + 1;
+  if (m <= 0) m = 8 * static_cast<int>(b0.breakpoints().size() - 1) + 1;
   UntangleSetup s;
-  s.n = n;
+  for (const BSplineBasis& b : fit.patches[0].bases) s.n = std::max(s.n, b.degree() + 1);
   const MultipatchDofs dofs = number_dofs(fit);
   std::vector<int> unknown(dofs.count, -1);  // global dof -> unknown
   for (int g = 0; g < dofs.count; ++g)
@@ -288,7 +436,7 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
   double volume_ball = 0, volume_fit = 0;
   for (int p = 0; p < n_patches; ++p) {
     PatchPoints& P = s.points[p];
-    for (int d = 0; d < 3; ++d) P.dirs[d] = direction_table(fit.patches[p].bases[d], n);
+    for (int d = 0; d < 3; ++d) P.dirs[d] = gauss_table(fit.patches[p].bases[d], s.n);
     for (size_t k = 0; k < P.dirs[2].node.size(); ++k)
       for (size_t j = 0; j < P.dirs[1].node.size(); ++j)
         for (size_t i = 0; i < P.dirs[0].node.size(); ++i) {
@@ -304,11 +452,22 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
           volume_ball += w * det_ball;
           volume_fit += w * fit.patches[p].jacobian(uvw).determinant();
         }
+    for (int d = 0; d < 3; ++d) {
+      const BSplineBasis& basis = fit.patches[p].bases[d];
+      P.checks[0].dirs[d] = gauss_table(basis, n);
+      P.checks[1].dirs[d] = direction_table(basis, uniform_sample_parameters(basis, m), {});
+    }
+    P.checks[0].may_activate = n != s.n;
+    for (CheckGrid& G : P.checks) {
+      G.ball_det = grid_dets(ball.patches[p], ball.patches[p].control, G.dirs);
+      G.is_active.assign(G.ball_det.size(), 0);
+    }
     P.free.resize(fit.patches[p].control.rows());
     for (int a = 0; a < static_cast<int>(P.free.size()); ++a) P.free[a] = unknown[dofs.global[p][a]];
   }
   if (!(volume_fit > 0)) throw std::invalid_argument("untangle spline: the fit has no positive volume");
   const double c = std::cbrt(volume_ball / volume_fit);
+  s.cube = c * c * c;
   for (PatchPoints& P : s.points)
     for (Eigen::Matrix3d& A : P.normalize) A *= c;
   s.x.resize(3 * s.unknowns);
@@ -319,41 +478,116 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
   return s;
 }
 
+// Puts point `point` of check grid `grid` of patch p into the energy with normalize = J_ball⁻¹ c
+// and the weight of a mean energy Gauss point of its element (its parameter volume / n³) times
+// det J_ball.
+void activate(UntangleSetup& s, const Multipatch& ball, int p, int grid, int point) {
+  CheckGrid& G = s.points[p].checks[grid];
+  const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
+  const int ijk[3] = {point % mu, (point / mu) % mv, point / (mu * mv)};
+  Eigen::Vector3d uvw;
+  double volume = 1;
+  for (int d = 0; d < 3; ++d) {
+    uvw(d) = G.dirs[d].node[ijk[d]];
+    volume *= G.dirs[d].length[ijk[d]] / s.n;
+  }
+  const Eigen::Matrix3d J_ball = ball.patches[p].jacobian(uvw);
+  s.points[p].active.push_back({grid, point, J_ball.inverse() * std::cbrt(s.cube), volume * J_ball.determinant()});
+  G.is_active[point] = 1;
+}
+
+// The points of check grid `grid` with det J_fit <= 0 (det: check_dets) and the smallest D there
+// (where det J_ball > 0).
+std::pair<long, double> check_stats(const UntangleSetup& s, int grid, const std::vector<std::vector<double>>& det) {
+  long nonpositive = 0;
+  double min_det = std::numeric_limits<double>::infinity();
+  for (size_t p = 0; p < det.size(); ++p)
+    for (size_t q = 0; q < det[p].size(); ++q) {
+      if (det[p][q] <= 0) ++nonpositive;
+      if (const double b = s.points[p].checks[grid].ball_det[q]; b > 0) min_det = std::min(min_det, det[p][q] * s.cube / b);
+    }
+  return {nonpositive, min_det};
+}
+
+// Puts into the energy the points of check grid `grid` (det: check_dets) not in it yet where
+// det J_ball > 0 and D <= kActiveBelow; returns how many.
+long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std::vector<std::vector<double>>& det) {
+  long added = 0;
+  for (size_t p = 0; p < det.size(); ++p) {
+    const CheckGrid& G = s.points[p].checks[grid];
+    if (!G.may_activate) continue;
+    for (size_t q = 0; q < det[p].size(); ++q)
+      if (G.ball_det[q] > 0 && !G.is_active[q] && det[p][q] * s.cube / G.ball_det[q] <= kActiveBelow) {
+        activate(s, ball, static_cast<int>(p), grid, static_cast<int>(q));
+        ++added;
+      }
+  }
+  return added;
+}
+
 }  // namespace
 
-double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int gauss_points_per_direction,
+double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int uniform_points_per_direction,
                               Eigen::VectorXd* gradient) {
-  const UntangleSetup s = untangle_setup(fit, ball, gauss_points_per_direction);
+  UntangleSetup s = untangle_setup(fit, ball, 0, std::max(uniform_points_per_direction, 2));
+  if (uniform_points_per_direction > 0)
+    for (int p = 0; p < static_cast<int>(s.points.size()); ++p)
+      for (int q = 0; q < static_cast<int>(s.points[p].checks[1].ball_det.size()); ++q)
+        if (s.points[p].checks[1].ball_det[q] > 0) activate(s, ball, p, 1, q);
   const SplineEnergy energy(fit, s.points, s.unknowns, s.n);
   if (gradient) gradient->resize(energy.num_parameters());
   return energy.evaluate(s.x.data(), eps, gradient ? gradient->data() : nullptr);
 }
 
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction,
-                                     double time_limit_seconds) {
+                                     int uniform_points_per_direction, double time_limit_seconds) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction);
+  UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, uniform_points_per_direction);
   const std::vector<PatchPoints>& points = setup.points;
   const int unknowns = setup.unknowns, n_patches = static_cast<int>(points.size());
   std::vector<double>& x = setup.x;
   const SplineEnergy energy(fit, points, unknowns, setup.n);
   SplineUntangleResult r;
   r.free_control_points = unknowns;
-  for (const PatchPoints& P : points) r.points += static_cast<long>(P.weight.size());
-  std::tie(r.nonpositive_before, r.min_det_before) = energy.det_stats(x.data());
-  r.nonpositive_after = r.nonpositive_before;
-  r.min_det_after = r.min_det_before;
-  if (r.nonpositive_before == 0 || unknowns == 0) {
-    r.success = r.nonpositive_before == 0;
+  for (const PatchPoints& P : points) {
+    r.points += static_cast<long>(P.checks[0].ball_det.size());
+    r.uniform_points += static_cast<long>(P.checks[1].ball_det.size());
+  }
+  // det J_fit on both check grids at x.
+  std::array<std::vector<std::vector<double>>, 2> det;
+  const auto measure = [&](long& gauss_bad, double& gauss_min, long& uniform_bad, double& uniform_min) {
+    for (int grid = 0; grid < 2; ++grid) det[grid] = energy.check_dets(x.data(), grid);
+    std::tie(gauss_bad, gauss_min) = check_stats(setup, 0, det[0]);
+    std::tie(uniform_bad, uniform_min) = check_stats(setup, 1, det[1]);
+  };
+  const auto activate_all_low = [&] { return activate_low(setup, ball, 0, det[0]) + activate_low(setup, ball, 1, det[1]); };
+  measure(r.nonpositive_before, r.min_det_before, r.uniform_nonpositive_before, r.min_uniform_det_before);
+  r.nonpositive_after = r.nonpositive_before, r.min_det_after = r.min_det_before;
+  r.uniform_nonpositive_after = r.uniform_nonpositive_before, r.min_uniform_det_after = r.min_uniform_det_before;
+  const long bad_before = r.nonpositive_before + r.uniform_nonpositive_before;
+  if (bad_before == 0 || unknowns == 0) {
+    r.success = bad_before == 0;
     r.seconds = seconds();
     return r;
   }
 
-  // ε continuation (as flipfix's run_schedule with Garanzha et al.'s rule).
-  double eps = kInitialEps;
-  std::vector<double> last_good;
-  for (; r.outer_iterations < kMaxOuterIterations && seconds() < time_limit_seconds; ++r.outer_iterations) {
+  // ε continuation (as flipfix's run_schedule with Garanzha et al.'s rule) over the Gauss points
+  // and an active set of check points: after every solve both check grids are evaluated and their
+  // new low points join the energy.
+  activate_all_low();
+  std::vector<double> best = x;
+  long best_bad = bad_before;
+  long energy_bad = 0;
+  double energy_min = 0;
+  std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
+  // Garanzha et al.'s first ε: a fifth of the deepest fold's D, so a nearly valid fit starts close
+  // to the barrier instead of being smoothed away.
+  const auto first_eps = [](double d_min) { return std::sqrt(1e-12 + 0.04 * std::pow(std::min(d_min, 0.0), 2)); };
+  double eps = first_eps(energy_min);
+  int valid_solves = 0;  // solves since the first state with det J > 0 at every check point
+  while (r.outer_iterations < kMaxOuterIterations && seconds() < time_limit_seconds) {
+    ++r.outer_iterations;
     const double e_before = energy.evaluate(x.data(), eps, nullptr);
     const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
     ceres::GradientProblemSolver::Options o;
@@ -366,21 +600,31 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     ceres::Solve(o, problem, x.data(), &summary);
     r.lbfgs_iterations += static_cast<int>(summary.iterations.size());
     const double e_after = energy.evaluate(x.data(), eps, nullptr);
-    std::tie(r.nonpositive_after, r.min_det_after) = energy.det_stats(x.data());
-    const bool good = r.nonpositive_after == 0, barrier = eps <= kBarrierEps;
-    if (good) last_good = x;
-    if (good && barrier && e_before - e_after <= kEnergyTolerance * e_after) {
-      ++r.outer_iterations;
-      break;
+    std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
+    const bool barrier = eps <= kBarrierEps;
+    long gauss_bad = 0, uniform_bad = 0;
+    double gauss_min = 0, uniform_min = 0;
+    measure(gauss_bad, gauss_min, uniform_bad, uniform_min);
+    if (gauss_bad + uniform_bad <= best_bad) best = x, best_bad = gauss_bad + uniform_bad;
+    // det J > 0 at every check point: a few more solves raise the smallest D (a solve that folds
+    // some check point again is not kept, best is the latest valid state).
+    if (best_bad == 0 && ++valid_solves > kPolishSolves) break;
+    if (activate_all_low() > 0) {
+      ++r.active_set_updates;
+      std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
+      // From the barrier the new folds need a fresh ε; within the continuation Garanzha et al.'s rule sees them.
+      eps = energy_bad == 0 ? kBarrierEps : barrier ? first_eps(energy_min) : garanzha_eps(eps, e_before, e_after, energy_min);
+      continue;
     }
-    eps = good ? kBarrierEps : garanzha_eps(eps, e_before, e_after, r.min_det_after);
+    // No new low check point: converged at the barrier, or only check points with det J_ball <= 0 are folded.
+    if (energy_bad == 0 && barrier && e_before - e_after <= kEnergyTolerance * e_after) break;
+    eps = energy_bad == 0 ? kBarrierEps : garanzha_eps(eps, e_before, e_after, energy_min);
   }
-  if (!last_good.empty() && r.nonpositive_after > 0) {
-    x = std::move(last_good);
-    std::tie(r.nonpositive_after, r.min_det_after) = energy.det_stats(x.data());
-  }
-  r.success = r.nonpositive_after == 0;
-  if (r.nonpositive_after < r.nonpositive_before)
+  for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
+  x = std::move(best);
+  measure(r.nonpositive_after, r.min_det_after, r.uniform_nonpositive_after, r.min_uniform_det_after);
+  r.success = best_bad == 0;
+  if (best_bad < bad_before)
     for (int p = 0; p < n_patches; ++p)
       for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
         if (points[p].free[a] >= 0)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Untangling a fitted spline volume: Garanzha et al.'s foldover-free energy over its Gauss points,
-// minimized by L-BFGS (Ceres) in the interior control points of the merged net, boundary fixed.
+// Untangling a fitted spline volume: Garanzha et al.'s foldover-free energy over its Gauss points
+// and the folded part of spline_quality's samples (an active set), minimized by L-BFGS (Ceres) in
+// the interior control points of the merged net, boundary fixed.
 #pragma once
 
 #include <Eigen/Core>
@@ -10,41 +11,61 @@
 namespace ballmap {
 
 struct SplineUntangleResult {
-  bool success = false;  // det J > 0 at every Gauss point after (also when it already was before)
-  long points = 0;       // Gauss points
-  long nonpositive_before = 0, nonpositive_after = 0;  // Gauss points with det J <= 0
-  double min_det_before = 0, min_det_after = 0;        // smallest normalized D (see untangle_spline)
+  bool success = false;  // det J > 0 at every check point after (also when it already was before)
+  long points = 0;       // checked Gauss points
+  long nonpositive_before = 0, nonpositive_after = 0;  // checked Gauss points with det J <= 0
+  double min_det_before = 0, min_det_after = 0;        // smallest normalized D over the checked Gauss points (see untangle_spline)
+  long uniform_points = 0;                             // points of the uniform sample
+  long uniform_nonpositive_before = 0, uniform_nonpositive_after = 0;  // uniform points with det J <= 0
+  double min_uniform_det_before = 0, min_uniform_det_after = 0;        // smallest D there (where det J_ball > 0)
+  long active_points = 0;       // check points in the energy at the end
+  int active_set_updates = 0;   // solves after which new check points joined the energy
   int free_control_points = 0;  // unknowns: the interior global dofs (3 coordinates each)
-  int outer_iterations = 0;     // ε steps
+  int outer_iterations = 0;     // solves (ε steps)
   int lbfgs_iterations = 0;
   double seconds = 0;
 };
 
-// If det J_fit <= 0 at some of the n³ Gauss points of every element (n = gauss_points_per_direction,
-// 0: p + 1), moves the interior control points of fit's merged net (number_dofs; the functions on
-// boundary sides stay fixed, so the boundary surface is unchanged bit for bit, and one unknown per
-// global dof, so every patch's copy of an interface control point gets the same value) to minimize
-//   E_ε = Σ_g w_g det J_ball(ξ_g) [(1-θ) tr(JᵀJ) / χ(D, ε)^{2/3} + θ (D² + 1) / χ(D, ε)],  θ = 0.8,
-// J = J_fit(ξ_g) J_ball(ξ_g)⁻¹ c, c = cbrt(V_ball / V_fit), D = det J,
-// with w_g the Gauss weights, χ Garanzha et al.'s regularized det (foldover_free.h) and V_ball,
-// V_fit = Σ_g w_g det J the two volumes by the same rule (V_fit depends on the boundary only, so
-// it stays fixed): D = (det J_fit / det J_ball) / (V_fit / V_ball) is the local volume ratio of
-// the fit over the ball layout relative to the mean, dimensionless, 1 where volume is preserved
-// up to that constant. ε continuation as flipfix's untangle: ε = 1 first, Garanzha et al.'s rule
-// (garanzha_eps) after each solve that leaves some D <= 0, then ε = 0 (the barrier, +∞ unless
-// every D > 0) until E decreases by less than 10⁻³ relatively; the latest state with every D > 0
-// is kept. Within time_limit_seconds (checked between and inside L-BFGS solves). A spline with
-// every D > 0 is returned untouched; if no state with every D > 0 is found, the final one is
-// written back if it has fewer points with D <= 0 than the input, else fit is left unchanged. fit and ball: the same bases patch by patch (a fit and its ball layout).
-// det J > 0 is enforced at these Gauss points only: a denser sample may still find det J <= 0
-// (fandisk fitted with smoothing 0: 198 -> 0 at 4³ points per element, 409 -> 19 at 5³).
-// Throws std::invalid_argument on mismatched multipatches or det J_ball <= 0 at a Gauss point.
+// If det J_fit <= 0 at some of the check points, the n³ Gauss points of every element
+// (n = gauss_points_per_direction, 0: 3p/2 + 1 as spline_quality) and the m³ points of
+// uniform_jacobian_stats's grid of every patch (m = uniform_points_per_direction, 0: 8 per element
+// + 1 as spline_quality), moves the interior control points of fit's merged net (number_dofs; the
+// functions on boundary sides stay fixed, so the boundary surface is unchanged bit for bit, and one
+// unknown per global dof, so every patch's copy of an interface control point gets the same value)
+// to minimize
+//   E_ε = Σ_g w_g det J_ball(ξ_g) e_ε(J(ξ_g)) + Σ_{a ∈ A} w_a det J_ball(ξ_a) e_ε(J(ξ_a)),
+//   e_ε(J) = (1-θ) tr(JᵀJ) / χ(D, ε)^{2/3} + θ (D² + 1) / χ(D, ε),  θ = 0.8,
+// J = J_fit J_ball⁻¹ c, c = cbrt(V_ball / V_fit), D = det J,
+// with ξ_g, w_g the (p+1)³ Gauss points of every element and their weights, χ Garanzha et al.'s
+// regularized det (foldover_free.h) and V_ball, V_fit = Σ_g w_g det J the two volumes by that rule
+// (V_fit depends on the boundary only, so it stays fixed): D = (det J_fit / det J_ball) /
+// (V_fit / V_ball) is the local volume ratio of the fit over the ball layout relative to the mean,
+// dimensionless, 1 where volume is preserved up to that constant. A is an active set of check
+// points, each weighted like a mean Gauss point ξ_g of its element (w_a = its parameter volume /
+// (p+1)³): it starts as the check points with D <= 0.05 (and det J_ball > 0), and after every
+// L-BFGS solve (at most 100 iterations) both check grids are evaluated and their new points with
+// D <= 0.05 join A. ε continuation as flipfix's untangle, but from Garanzha et al.'s first
+// ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²) (D_min over the points of the energy), so a nearly valid
+// fit is not smoothed away: after each solve that leaves some D <= 0 in the energy Garanzha et
+// al.'s rule (garanzha_eps; the first ε again when new folded points join at ε = 0), else ε = 0
+// (the barrier, +∞ unless every D in the energy > 0). Stops at the first state with det J > 0 at
+// every check point, when at ε = 0 E decreases by less than 10⁻³ relatively and no new point joins
+// A, after 100 solves, or at time_limit_seconds (checked between and inside L-BFGS solves). So on success det J > 0
+// holds at exactly the points spline_quality samples with the same n and m (up to rounding: det J
+// is evaluated by sum factorization here), not necessarily in between. A spline with det J > 0 at
+// every check point is returned untouched; otherwise the state after a solve with the fewest check
+// points with det J <= 0 (the latest of equals) is written back if it has fewer than the input,
+// else fit is left unchanged. fit and ball: the same bases patch by patch (a fit and its ball
+// layout). Check points where det J_ball <= 0 (the single-patch layout's edges) never enter the
+// energy. Throws std::invalid_argument on mismatched multipatches or det J_ball <= 0 at a Gauss point.
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction = 0,
-                                     double time_limit_seconds = 60);
+                                     int uniform_points_per_direction = 0, double time_limit_seconds = 60);
 
-// E_ε of untangle_spline at fit's control points and, with gradient non-null, dE/dx (resized to
-// 3 × the interior global dofs of number_dofs(fit), in global order, xyz each): for tests.
-double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int gauss_points_per_direction,
+// E_ε of untangle_spline at fit's control points with A = every point of the m³ uniform grid where
+// det J_ball > 0 (m = uniform_points_per_direction >= 2; 0: A empty, the Gauss points only) and,
+// with gradient non-null, dE/dx (resized to 3 × the interior global dofs of number_dofs(fit), in
+// global order, xyz each): for tests.
+double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int uniform_points_per_direction,
                               Eigen::VectorXd* gradient);
 
 }  // namespace ballmap
