@@ -351,14 +351,17 @@ PoissonSolution PoissonHierarchy::solve(const Multipatch& mp) {
     s.solver = "pcg";
     const RowMatrix P = multipatch_prolongation(h.last_mp, h.last_dofs, mp, s.dofs);
     const DofSlots coarse(h.last_dofs);
-    std::vector<Eigen::Triplet<double>> entries;  // P's free rows and columns, in slots
+    // P's free rows and columns, renumbered to slots (increasing with the global index, so the
+    // rows come in order and their columns stay sorted).
+    level->P.resize(slots.free, coarse.free);
+    level->P.reserve(P.nonZeros());
     for (int gf = 0; gf < s.dofs.count; ++gf) {
       if (s.dofs.on_boundary[gf]) continue;
+      level->P.startVec(slots.slot[gf]);
       for (RowMatrix::InnerIterator it(P, gf); it; ++it)
-        if (!h.last_dofs.on_boundary[it.col()]) entries.emplace_back(slots.slot[gf], coarse.slot[it.col()], it.value());
+        if (!h.last_dofs.on_boundary[it.col()]) level->P.insertBack(slots.slot[gf], coarse.slot[it.col()]) = it.value();
     }
-    level->P.resize(slots.free, coarse.free);
-    level->P.setFromTriplets(entries.begin(), entries.end());
+    level->P.finalize();
     const Eigen::VectorXd prolongated = P * h.last_coefficients;  // the coarse solution in the fine space
     for (int gi = 0; gi < s.dofs.count; ++gi)
       if (!s.dofs.on_boundary[gi]) uI(slots.slot[gi]) = prolongated(gi);

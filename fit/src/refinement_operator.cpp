@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ballmap/fit/refinement_operator.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -32,8 +33,9 @@ Eigen::SparseMatrix<double, Eigen::RowMajor> multipatch_prolongation(const Multi
   if (coarse.patches.size() != fine.patches.size())
     throw std::invalid_argument("prolongation: " + std::to_string(coarse.patches.size()) + " coarse and " +
                                 std::to_string(fine.patches.size()) + " fine patches");
-  std::vector<Eigen::Triplet<double>> entries;
-  std::vector<bool> done(fine_dofs.count, false);  // the row of global fine function g is set
+  // Rows are built once each (their first patch), in no global order: kept per row, then
+  // written as compressed rows with their columns sorted.
+  std::vector<std::vector<std::pair<int, double>>> rows_of(fine_dofs.count);
   for (size_t pi = 0; pi < coarse.patches.size(); ++pi) {
     const TensorVolume &C = coarse.patches[pi], &F = fine.patches[pi];
     std::array<Eigen::MatrixXd, 3> R;  // dense: a few dozen functions per direction
@@ -54,17 +56,28 @@ Eigen::SparseMatrix<double, Eigen::RowMajor> multipatch_prolongation(const Multi
     for (int k = 0; k < F.count(2); ++k)
       for (int j = 0; j < F.count(1); ++j)
         for (int i = 0; i < F.count(0); ++i) {
-          const int gf = fine_dofs.global[pi][F.index(i, j, k)];
-          if (done[gf]) continue;
-          done[gf] = true;
+          std::vector<std::pair<int, double>>& row = rows_of[fine_dofs.global[pi][F.index(i, j, k)]];
+          if (!row.empty()) continue;  // set by an earlier patch
           for (const auto& [kc, w] : rows[2][k])
             for (const auto& [jc, v] : rows[1][j])
-              for (const auto& [ic, u] : rows[0][i])
-                entries.emplace_back(gf, coarse_dofs.global[pi][C.index(ic, jc, kc)], u * v * w);
+              for (const auto& [ic, u] : rows[0][i]) row.emplace_back(coarse_dofs.global[pi][C.index(ic, jc, kc)], u * v * w);
+          std::sort(row.begin(), row.end());
         }
   }
   Eigen::SparseMatrix<double, Eigen::RowMajor> P(fine_dofs.count, coarse_dofs.count);
-  P.setFromTriplets(entries.begin(), entries.end());
+  long nnz = 0;
+  for (const auto& row : rows_of) nnz += static_cast<long>(row.size());
+  P.resizeNonZeros(nnz);
+  P.outerIndexPtr()[0] = 0;
+  for (int g = 0; g < fine_dofs.count; ++g) {
+    int k = P.outerIndexPtr()[g];
+    for (const auto& [c, value] : rows_of[g]) {
+      P.innerIndexPtr()[k] = c;
+      P.valuePtr()[k++] = value;
+    }
+    P.outerIndexPtr()[g + 1] = k;
+    std::vector<std::pair<int, double>>().swap(rows_of[g]);
+  }
   return P;
 }
 
