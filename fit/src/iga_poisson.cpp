@@ -116,6 +116,7 @@ void free_pattern(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlo
           const int gr = dofs.global[pi][V.index(i, j, k)];
           if (dofs.on_boundary[gr]) continue;
           std::vector<int>& row = columns[slots.slot[gr]];
+          if (row.empty()) row.reserve((2 * p[0] + 1) * (2 * p[1] + 1) * (2 * p[2] + 1));  // an interior row's neighbours
           for (int kk = std::max(0, k - p[2]); kk <= std::min(n[2] - 1, k + p[2]); ++kk)
             for (int jj = std::max(0, j - p[1]); jj <= std::min(n[1] - 1, j + p[1]); ++jj)
               for (int ii = std::max(0, i - p[0]); ii <= std::min(n[0] - 1, i + p[0]); ++ii) {
