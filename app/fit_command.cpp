@@ -3,6 +3,7 @@
 // verification by an isoparametric Poisson solve, and the whole pipeline into one folder.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -99,9 +100,13 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   options.degree = cmd.degree;
   options.elements = cmd.elements;
   options.smoothing = cmd.smoothing;
-  // Where det J <= 0 somewhere, refit with a 10x stronger curvature penalty (at most twice) and
-  // keep the fit with the fewest such points: folds from sharp features of the sampled map are
-  // smoothed out, but too strong a penalty pulls the boundary in and can fold elsewhere.
+  // Fit at the requested smoothing; where det J <= 0 at some Gauss or uniform point of
+  // spline_quality, untangle the interior control points (boundary fixed, so the boundary error
+  // stays the least-squares fit's; at most kUntangleSeconds). Only if that leaves folds (some come
+  // with the fitted boundary surface, which untangling cannot move), refit with a √10x stronger
+  // curvature penalty (up to 100x) and untangle again; keep the first attempt with the fewest such
+  // points.
+  constexpr double kUntangleSeconds = 120;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
   const Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
   FitStats stats;
@@ -109,32 +114,33 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   SplineQuality q;
   double smoothing = options.smoothing;
   std::vector<double> tried;
-  for (int attempt = 0; attempt < 3; ++attempt, options.smoothing *= 10) {
+  nlohmann::json untangle = nullptr;
+  long folds = 0;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    options.smoothing = cmd.smoothing * std::pow(10.0, 0.5 * attempt);
     FitStats s;
     Multipatch m = fit_inverse_map(b.file.mesh, b.input, options, &s);
-    const SplineQuality sq = spline_quality(m, ball, volume);
+    SplineQuality sq = spline_quality(m, ball, volume);
     tried.push_back(options.smoothing);
-    const long folds = sq.gauss.nonpositive + sq.uniform.nonpositive;
-    if (attempt == 0 || folds < q.gauss.nonpositive + q.uniform.nonpositive) {
-      spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing;
+    const long fitted = sq.gauss.nonpositive + sq.uniform.nonpositive;
+    long after = fitted;
+    nlohmann::json u_json = nullptr;
+    if (fitted > 0) {
+      std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
+      const SplineUntangleResult u = untangle_spline(m, ball, 0, 0, kUntangleSeconds);
+      sq = spline_quality(m, ball, volume);
+      after = sq.gauss.nonpositive + sq.uniform.nonpositive;
+      std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
+                << " active-set updates, " << u.active_points << " check points in the energy, " << u.seconds << " s\n";
+      u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", after},
+                {"success", u.success},         {"active_set_updates", u.active_set_updates},
+                {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
+                {"seconds", u.seconds}};
     }
-    if (folds == 0 || options.smoothing == 0) break;
-    std::cerr << "[fit         ] det J <= 0 at " << folds << " points with smoothing " << options.smoothing << "\n";
-  }
-  // Still folded: Ceres untangling of the interior control points (boundary fixed), kept only if
-  // it leaves fewer points with det J <= 0 over both samples.
-  nlohmann::json untangle = nullptr;
-  if (const long folds = q.gauss.nonpositive + q.uniform.nonpositive; folds > 0) {
-    Multipatch untangled = spline;
-    const SplineUntangleResult u = untangle_spline(untangled, ball);
-    const SplineQuality uq = spline_quality(untangled, ball, volume);
-    const long after = uq.gauss.nonpositive + uq.uniform.nonpositive;
-    std::cerr << "[fit         ] untangling: det J <= 0 at " << folds << " -> " << after << " points, " << u.seconds
-              << " s\n";
-    untangle = {{"nonpositive_before", folds},       {"nonpositive_after", after},
-                {"gauss_success", u.success},        {"lbfgs_iterations", u.lbfgs_iterations},
-                {"seconds", u.seconds},              {"kept", after < folds}};
-    if (after < folds) spline = std::move(untangled), q = uq;
+    if (attempt == 0 || after < folds) {
+      spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
+    }
+    if (after == 0 || options.smoothing == 0) break;
   }
   const BoundaryError e = spline_boundary_error(spline, b.input, boundary_faces(b.file.mesh.T));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
