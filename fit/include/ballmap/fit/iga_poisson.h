@@ -54,9 +54,11 @@ PoissonSolution solve_poisson(const Multipatch& mp, const ScalarField& f, const 
 // The free-coefficient solver of PoissonHierarchy: a sparse Cholesky factorization (CHOLMOD) on
 // the first level and on every level with at most direct_max_free free functions; above that,
 // conjugate gradients preconditioned by one multigrid V-cycle (see PoissonHierarchy::solve),
-// stopped at ‖F − K u_I‖ <= cg_tolerance·‖F‖ (1e-12: the coefficients then differ from
-// CHOLMOD's by about 1e-10 relative, far below the discretization error of any level).
+// stopped at ‖F − K u_I‖ <= cg_tolerance·‖F‖ (1e-12: the coefficients then agree with
+// CHOLMOD's to 1e-9 relative, tested; the errors of an 8-element fit's level 1 to 5 digits).
 struct PoissonSolverOptions {
+  // CHOLMOD on the 36k free functions of an 8-element p=3 fit's level 1 takes 25–40 s and 1.2 GB,
+  // PCG 4–7 s and 0.4 GB; CHOLMOD is faster only on a few thousand.
   int direct_max_free = 20000;
   double cg_tolerance = 1e-12;
   int cg_max_iterations = 1000;  // std::runtime_error beyond (a folded fit, elephant_L: ~300)
@@ -77,8 +79,11 @@ class PoissonHierarchy {
   // drops all coarser levels. A PCG level keeps its free stiffness matrix and the prolongation P
   // from the previous level's free functions (multipatch_prolongation, free rows and columns);
   // its preconditioner is the V-cycle over the levels down to the last CHOLMOD one: forward
-  // Gauss–Seidel, the Galerkin-restricted residual Pᵀr corrected on the coarser level (V-cycle or
-  // factorization), backward Gauss–Seidel: symmetric positive definite. CG starts from the
+  // Gauss–Seidel, the residual restricted by Pᵀ and corrected with the coarser level's own
+  // stiffness matrix (its V-cycle, or the factorization; PᵀKP up to quadrature, the geometry being
+  // the same) prolongated by P, backward Gauss–Seidel: symmetric positive definite. Matrix–vector
+  // products run in parallel by rows, Gauss–Seidel sequentially, dot products serially: the
+  // iterates do not depend on the thread count. CG starts from the
   // previous level's solution prolongated (nested iteration). Throws std::invalid_argument as
   // solve_poisson, or if a PCG level is not the previous geometry refined uniformly once;
   // std::runtime_error if a factorization fails or CG does not reach the tolerance.
