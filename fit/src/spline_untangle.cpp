@@ -609,11 +609,12 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     // det J > 0 at every check point: a few more solves raise the smallest D (a solve that folds
     // some check point again is not kept, best is the latest valid state).
     if (best_bad == 0 && ++valid_solves > kPolishSolves) break;
-    if (activate_all_low() > 0) {
+    // The active set grows from states with every D of the energy > 0 only (during the continuation
+    // the check grids fold and unfold with it); new folded points need a fresh ε.
+    if (energy_bad == 0 && activate_all_low() > 0) {
       ++r.active_set_updates;
       std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
-      // From the barrier the new folds need a fresh ε; within the continuation Garanzha et al.'s rule sees them.
-      eps = energy_bad == 0 ? kBarrierEps : barrier ? first_eps(energy_min) : garanzha_eps(eps, e_before, e_after, energy_min);
+      eps = energy_bad == 0 ? kBarrierEps : first_eps(energy_min);
       continue;
     }
     // No new low check point: converged at the barrier, or only check points with det J_ball <= 0 are folded.

@@ -42,17 +42,19 @@ struct SplineUntangleResult {
 // (V_fit / V_ball) is the local volume ratio of the fit over the ball layout relative to the mean,
 // dimensionless, 1 where volume is preserved up to that constant. A is an active set of check
 // points, each weighted like a mean Gauss point ξ_g of its element (w_a = its parameter volume /
-// (p+1)³): it starts as the check points with D <= 0.05 (and det J_ball > 0), and after every
-// L-BFGS solve (at most 100 iterations) both check grids are evaluated and their new points with
-// D <= 0.05 join A. ε continuation as flipfix's untangle, but from Garanzha et al.'s first
-// ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²) (D_min over the points of the energy), so a nearly valid
-// fit is not smoothed away: after each solve that leaves some D <= 0 in the energy Garanzha et
-// al.'s rule (garanzha_eps; the first ε again when new folded points join at ε = 0), else ε = 0
-// (the barrier, +∞ unless every D in the energy > 0). Stops at the first state with det J > 0 at
-// every check point, when at ε = 0 E decreases by less than 10⁻³ relatively and no new point joins
-// A, after 100 solves, or at time_limit_seconds (checked between and inside L-BFGS solves). So on success det J > 0
-// holds at exactly the points spline_quality samples with the same n and m (up to rounding: det J
-// is evaluated by sum factorization here), not necessarily in between. A spline with det J > 0 at
+// (p+1)³): it starts as the check points with D <= 0.05 (and det J_ball > 0); both check grids
+// are evaluated after every L-BFGS solve (at most 100 iterations), and after a solve that leaves
+// every D of the energy > 0 their new points with D <= 0.05 join A. ε continuation as flipfix's
+// untangle, but from Garanzha et al.'s first ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²) (D_min over
+// the points of the energy), so a nearly valid fit is not smoothed away: after each solve that
+// leaves some D <= 0 in the energy Garanzha et al.'s rule (garanzha_eps), else ε = 0 (the barrier,
+// +∞ unless every D in the energy > 0; the first ε again when new folded points join A). Stops
+// three solves after the first state with det J > 0 at every check point (they raise the smallest
+// D; the latest valid state is kept), when at ε = 0 E decreases by less than 10⁻³ relatively and
+// no new point joins A, after 100 solves, or at time_limit_seconds (checked between and inside
+// L-BFGS solves). So on success det J > 0 holds at exactly the points spline_quality samples with
+// the same n and m (up to rounding: det J is evaluated by sum factorization here), not necessarily
+// in between; with n = p + 1 the checked Gauss points are the energy's and never join A. A spline with det J > 0 at
 // every check point is returned untouched; otherwise the state after a solve with the fewest check
 // points with det J <= 0 (the latest of equals) is written back if it has fewer than the input,
 // else fit is left unchanged. fit and ball: the same bases patch by patch (a fit and its ball
