@@ -193,7 +193,8 @@ void assemble(const Multipatch& mp, const MultipatchDofs& dofs, const DofSlots& 
               std::sort(free.begin(), free.end());
               for (const auto& [ra, a] : free) {
                 double Fa = Fe(a);
-                int k = outer[ra];  // merge the row's columns with the element's free slots (both increasing)
+                // Merge the row's columns with the element's free slots (both increasing), from the first.
+                long k = std::lower_bound(inner + outer[ra], inner + outer[ra + 1], free.front().first) - inner;
                 for (const auto& [rb, b] : free) {
                   while (inner[k] < rb) ++k;  // the pattern holds rb
                   values[k] += a >= b ? Ke(a, b) : Ke(b, a);
