@@ -41,11 +41,31 @@ BallLayout parse_layout(const std::string& name) {
 nlohmann::json iga_to_json(const IgaCheck& c) {
   return {{"levels", c.l2_errors.size()}, {"elements", c.elements},   {"dofs", c.dofs},
           {"l2_errors", c.l2_errors},     {"h1_errors", c.h1_errors}, {"l2_rates", c.l2_rates},
-          {"h1_rates", c.h1_rates},       {"seconds", c.seconds}};
+          {"h1_rates", c.h1_rates},       {"solvers", c.solvers},     {"cg_iterations", c.cg_iterations},
+          {"level_seconds", c.level_seconds}, {"seconds", c.seconds}};
+}
+
+// Refuses an iga-check whose finest level would not fit in memory: about 6 KB per function
+// (CSR stiffness with (2p+1)³ entries per row, the V-cycle's levels), measured 1.66 GB for
+// 279k functions at p = 3.
+void check_iga_size(const Multipatch& geometry, int levels) {
+  constexpr double kMaxFunctions = 2e6;  // ~12 GB
+  double functions = 0;
+  for (const TensorVolume& V : geometry.patches) {
+    double n = 1;
+    for (const BSplineBasis& b : V.bases)
+      n *= std::ldexp(static_cast<double>(b.breakpoints().size() - 1), levels - 1) + b.degree();
+    functions += n;
+  }
+  if (functions > kMaxFunctions)
+    throw InputError("", "iga-check with " + std::to_string(levels) + " levels would solve for about " +
+                             std::to_string(static_cast<long>(functions)) + " functions at the finest level (~" +
+                             std::to_string(static_cast<int>(functions * 6e3 / 1e9)) +
+                             " GB; the limit is 2M): use fewer levels or a spline with fewer elements");
 }
 
 void print_iga(const IgaCheck& c) {
-  std::cerr << "[iga-check   ] level  elements     dofs   L2 error  rate    H1 error  rate\n";
+  std::cerr << "[iga-check   ] level  elements     dofs   L2 error  rate    H1 error  rate  solver  CG it       s\n";
   for (size_t k = 0; k < c.l2_errors.size(); ++k) {
     char line[160];
     if (k == 0)
@@ -54,7 +74,9 @@ void print_iga(const IgaCheck& c) {
     else
       std::snprintf(line, sizeof line, "[iga-check   ] %5zu %9d %8d  %.3e  %4.2f   %.3e  %4.2f", k, c.elements[k],
                     c.dofs[k], c.l2_errors[k], c.l2_rates[k - 1], c.h1_errors[k], c.h1_rates[k - 1]);
-    std::cerr << line << "\n";
+    char solver[64];
+    std::snprintf(solver, sizeof solver, "  %-7s %5d %7.1f", c.solvers[k].c_str(), c.cg_iterations[k], c.level_seconds[k]);
+    std::cerr << line << solver << "\n";
   }
 }
 
@@ -109,6 +131,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   constexpr double kUntangleSeconds = 120;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
   const Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
+  if (cmd.iga_levels > 0) check_iga_size(ball, cmd.iga_levels);  // before any work or output
   FitStats stats;
   Multipatch spline;
   SplineQuality q;
@@ -233,6 +256,7 @@ int run_fit(const FitCommand& cmd) {
 int run_iga_check(const std::string& in, int levels, const std::string& report) {
   if (levels < 2) throw InputError("", "--levels must be >= 2 (a rate needs two levels)");
   const Multipatch geometry = read_gismo_xml(in);
+  check_iga_size(geometry, levels);
   std::cerr << "[iga-check   ] " << in << ": " << geometry.patches.size() << " patches, " << element_count(geometry)
             << " elements; -Δu = f with u = e^x sin(y + z) (rescaled to the bounding box)\n";
   const IgaCheck c = iga_check(geometry, levels);

@@ -16,7 +16,7 @@ echo "== ballmap map: sphere map, harmonic map, OMT, centroids, flip repair"
   --svg "$out" --morph 8
 echo "== ballmap fit: seven-patch B-spline volume of the inverse map, iga-check, G+Smo / MFEM / ParaView"
 "$exe" fit "$out/peanut-ball.vtu" -o "$out/peanut-spline.xml" --elements 4 --mfem "$out/peanut-spline-mfem.mesh" \
-  --vts "$out/peanut-spline/peanut-spline.pvd" --report "$out/peanut-fit.json" --iga-check 2
+  --vts "$out/peanut-spline/peanut-spline.pvd" --report "$out/peanut-fit.json" --iga-check 3
 echo "== ballmap convert to .vtu and .msh"
 "$exe" convert "$out/peanut.mesh" "$out/peanut.vtu"
 "$exe" convert "$out/peanut.mesh" "$out/peanut.msh"
@@ -24,6 +24,6 @@ echo
 echo "demo outputs in $out/: the ball mesh peanut-ball.vtu (open it in ParaView; point data"
 echo "'source' is the solid), peanut-report.json, distortion.svg (harmonic vs OMT), the"
 echo "morphing sequence peanut-ball-morph/peanut-ball.pvd, the spline peanut-spline.xml (G+Smo),"
-echo "peanut-spline-mfem.mesh (MFEM), peanut-spline/peanut-spline.pvd (ParaView: detJ, scaled_jacobian),"
+echo "peanut-spline-mfem.mesh (MFEM), peanut-spline/peanut-spline.pvd (ParaView: detJ, scaled_jacobian, error),"
 echo "peanut-fit.json, and the converted meshes:"
 ls -l "$out"

@@ -186,6 +186,10 @@ code, out, err = run("iga-check", spline, "--levels", "2", "--report", iga_repor
 iga = json.load(open(iga_report)).get("iga_check", {}) if os.path.exists(iga_report) else {}
 expect(code == 0 and len(iga.get("l2_errors", [])) == 2 and iga["l2_errors"][1] < iga["l2_errors"][0],
        "iga-check refines and the L2 error falls: %s" % err.strip()[-300:])
+expect(iga.get("solvers") == ["cholmod", "cholmod"] and len(iga.get("cg_iterations", [])) == 2,
+       "the iga report names each level's solver: %s" % iga.get("solvers"))
+code, out, err = run("iga-check", spline, "--levels", "6")
+expect(code == 2 and "levels would solve for about" in err, "iga-check refuses a finest level too large for memory: %s" % err.strip()[-200:])
 code, out, err = run("iga-check", example, "--levels", "2")
 expect(code == 2 and example in err, "iga-check of a file that is not G+Smo XML exits 2 naming it")
 code, out, err = run("fit", plain, "-o", os.path.join(work, "no.xml"))
