@@ -59,7 +59,7 @@ struct FitCommand {
   std::string layout = "seven";
   std::string map = "omt";  // the ball positions fitted: "omt" (the points) or "harmonic" (point array)
   int degree = 3, elements = 8;
-  double smoothing = 1e-6;
+  double smoothing = 1e-7;
   int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report
 };
 int run_fit(const FitCommand& cmd);

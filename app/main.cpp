@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"seven", "single"}));
     cmd->add_option("--degree", fit.degree, "spline degree (default 3)")->check(CLI::Range(1, 6));
     cmd->add_option("--elements", fit.elements, "elements per patch direction (default 8)")->check(CLI::Range(1, 64));
-    cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size (default 1e-6)")
+    cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size (default 1e-7)")
         ->check(CLI::NonNegativeNumber);
   };
 
