@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 #include "ballmap/core/boundary.h"
 #include "ballmap/core/error.h"
 #include "ballmap/core/geometry.h"
+#include "ballmap/fit/ball_locator.h"
 #include "ballmap/fit/boundary_error.h"
 #include "ballmap/fit/iga_poisson.h"
 #include "ballmap/fit/spline_fit.h"
@@ -82,7 +84,7 @@ void print_iga(const IgaCheck& c) {
 
 // The inverse map ball -> solid sampled at the nodes of a uniform n³ grid over [-1,1]³, active
 // (and evaluated, by inverse_map_at as the fit's samples) inside the unit ball, zero outside.
-SampledVectorField sampled_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, int n) {
+SampledVectorField sampled_inverse_map(const BallLocator& ball, const RowMatrixX3d& source, int n) {
   SampledVectorField f;
   f.origin = Eigen::Vector3d::Constant(-1);
   f.voxel_size = 2.0 / (n - 1);
@@ -209,6 +211,9 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     write_mfem_nurbs(cmd.mfem, spline);
     std::cerr << "wrote " << cmd.mfem << "\n";
   }
+  // The ball mesh's point location, built once for the --vts error and the --vdb samples.
+  const std::unique_ptr<BallLocator> locator =
+      cmd.vts.empty() && cmd.vdb.empty() ? nullptr : std::make_unique<BallLocator>(b.file.mesh);
   if (!cmd.vts.empty()) {
     std::filesystem::create_directories(std::filesystem::path(cmd.vts).parent_path().empty()
                                             ? std::filesystem::path(".")
@@ -220,7 +225,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       RowMatrixX3d ball_points(uvw.rows(), 3);
       for (Eigen::Index s = 0; s < uvw.rows(); ++s)
         ball_points.row(s) = ball_layout_map(options.layout, patch, uvw.row(s).transpose()).transpose();
-      const RowMatrixX3d y = inverse_map_at(b.file.mesh, b.input, ball_points);
+      const RowMatrixX3d y = inverse_map_at(*locator, b.input, ball_points);
       std::vector<double> e(uvw.rows());
       for (Eigen::Index s = 0; s < uvw.rows(); ++s) e[s] = (x.row(s) - y.row(s)).norm() / diagonal;
       return e;
@@ -229,7 +234,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     std::cerr << "wrote " << cmd.vts << "\n";
   }
   if (!cmd.vdb.empty()) {
-    write_vdb_vector_grid(cmd.vdb, "inverse_map", sampled_inverse_map(b.file.mesh, b.input, 65));
+    write_vdb_vector_grid(cmd.vdb, "inverse_map", sampled_inverse_map(*locator, b.input, 65));
     std::cerr << "wrote " << cmd.vdb << "\n";
   }
   if (!cmd.json.empty()) {

@@ -127,22 +127,22 @@ double BallLocator::polyhedron_radius(const Eigen::Vector3d& w) const {
   // the box of cells spanned by the ray's two ends.
   const Eigen::Vector3i c0 = cell_of((1 - gap_) * w), c1 = cell_of((1 + 1e-9) * w);
   const Eigen::Vector3i lo = c0.cwiseMin(c1), hi = c0.cwiseMax(c1);
-  std::vector<int> cells;
   for (int k = lo(2); k <= hi(2); ++k)
     for (int j = lo(1); j <= hi(1); ++j)
-      for (int i = lo(0); i <= hi(0); ++i) cells.push_back(cell_index(i, j, k));
-  for (int q : cells)
-    for (int e = tri_offset_[q]; e < tri_offset_[q + 1]; ++e) {
-      const int f = tri_list_[e], t = tri_tet_[f];
-      const int* slot = kTetFaces[tri_local_[f]];
-      const Eigen::Vector3d a = vertex(t, slot[0]), b = vertex(t, slot[1]), c = vertex(t, slot[2]);
-      const Eigen::Vector3d n = (b - a).cross(c - a);
-      const double denom = w.dot(n);  // = ω·(b×c) + ω·(c×a) + ω·(a×b): the ray's barycentric weights
-      if (denom == 0) continue;
-      const double s0 = w.dot(b.cross(c)) / denom, s1 = w.dot(c.cross(a)) / denom, s2 = w.dot(a.cross(b)) / denom;
-      const double r = a.dot(n) / denom;
-      if (r > 0 && std::min({s0, s1, s2}) >= -kInsideTol) return r;
-    }
+      for (int i = lo(0); i <= hi(0); ++i) {
+        const int q = cell_index(i, j, k);
+        for (int e = tri_offset_[q]; e < tri_offset_[q + 1]; ++e) {
+          const int f = tri_list_[e], t = tri_tet_[f];
+          const int* slot = kTetFaces[tri_local_[f]];
+          const Eigen::Vector3d a = vertex(t, slot[0]), b = vertex(t, slot[1]), c = vertex(t, slot[2]);
+          const Eigen::Vector3d n = (b - a).cross(c - a);
+          const double denom = w.dot(n);  // = ω·(b×c) + ω·(c×a) + ω·(a×b): the ray's barycentric weights
+          if (denom == 0) continue;
+          const double s0 = w.dot(b.cross(c)) / denom, s1 = w.dot(c.cross(a)) / denom, s2 = w.dot(a.cross(b)) / denom;
+          const double r = a.dot(n) / denom;
+          if (r > 0 && std::min({s0, s1, s2}) >= -kInsideTol) return r;
+        }
+      }
   throw std::invalid_argument("ball locator: the ray in direction (" + std::to_string(w(0)) + ", " +
                               std::to_string(w(1)) + ", " + std::to_string(w(2)) +
                               ") hits no boundary triangle (the boundary is not star-shaped about the origin)");

@@ -147,12 +147,15 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
   return fit;
 }
 
-RowMatrixX3d inverse_map_at(const TetMesh& ball, const RowMatrixX3d& source, const RowMatrixX3d& X, long* in_gap) {
-  const BallLocator locator(ball);
+RowMatrixX3d inverse_map_at(const BallLocator& ball, const RowMatrixX3d& source, const RowMatrixX3d& X, long* in_gap) {
   std::vector<char> gap;
-  const BallLocation loc = locator.locate(locator.pull_onto_polyhedron(X, &gap));
+  const BallLocation loc = ball.locate(ball.pull_onto_polyhedron(X, &gap));
   if (in_gap) *in_gap = std::count(gap.begin(), gap.end(), 1);
-  return barycentric_interpolate(ball.T, loc, source);
+  return barycentric_interpolate(ball.mesh().T, loc, source);
+}
+
+RowMatrixX3d inverse_map_at(const TetMesh& ball, const RowMatrixX3d& source, const RowMatrixX3d& X, long* in_gap) {
+  return inverse_map_at(BallLocator(ball), source, X, in_gap);
 }
 
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options, FitStats* stats) {

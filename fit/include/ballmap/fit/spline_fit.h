@@ -8,6 +8,8 @@
 
 namespace ballmap {
 
+class BallLocator;  // ball_locator.h
+
 enum class BallLayout { seven, single };
 
 // The exact map of patch `patch` of the layout (cubed_sphere_map or single_patch_ball_map).
@@ -38,6 +40,9 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
 // (#X by 3). The sphere goes onto the input's boundary surface. in_gap (optional): how many points
 // lay beyond the polyhedron.
 RowMatrixX3d inverse_map_at(const TetMesh& ball, const RowMatrixX3d& source, const RowMatrixX3d& X,
+                            long* in_gap = nullptr);
+// The same with a locator of the ball mesh built once for several calls.
+RowMatrixX3d inverse_map_at(const BallLocator& ball, const RowMatrixX3d& source, const RowMatrixX3d& X,
                             long* in_gap = nullptr);
 
 struct FitOptions {
