@@ -191,6 +191,11 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                       {"boundary_rms_error_rel", e.rms_rel},
                       {"boundary_max_error_rel", e.max_rel},
                       {"boundary_samples", e.samples},
+                      {"boundary_max_error_at",
+                       {{"patch", e.max_side.patch},
+                        {"side", side_name(e.max_side.side)},
+                        {"uvw", {e.max_uvw.x(), e.max_uvw.y(), e.max_uvw.z()}},
+                        {"point", {e.max_point.x(), e.max_point.y(), e.max_point.z()}}}},
                       {"volume_error_rel", q.volume_error_rel},
                       {"untangle", untangle},
                       {"seconds", seconds}};
@@ -200,6 +205,12 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                 "error rms %.3e max %.3e (of the diagonal), volume error %.2e, %.2f s",
                 spline.patches.size(), stats.control_points, j["min_det_j"].get<double>(),
                 j["min_scaled_jacobian"].get<double>(), e.rms_rel, e.max_rel, q.volume_error_rel, seconds);
+  std::cerr << line << "\n";
+  std::snprintf(line, sizeof line,
+                "[fit         ] the boundary max error is at patch %d, side %s, (u,v,w) = (%.3f, %.3f, %.3f): spline point "
+                "(%.4g, %.4g, %.4g)",
+                e.max_side.patch, side_name(e.max_side.side).c_str(), e.max_uvw.x(), e.max_uvw.y(), e.max_uvw.z(),
+                e.max_point.x(), e.max_point.y(), e.max_point.z());
   std::cerr << line << "\n";
   if (j["nonpositive_jacobian_points"].get<long>() > 0)
     std::cerr << "warning: det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "

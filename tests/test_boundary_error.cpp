@@ -52,6 +52,23 @@ TEST(BoundaryError, TheOffsetOfAMovedSurface) {
   EXPECT_NEAR(e.max_rel, delta / ((1 + 2 * delta) * std::sqrt(3.0)), 1e-14);
 }
 
+TEST(BoundaryError, NamesWhereTheMaxIs) {
+  // The cube's corner control point (1,1,1) moved outward by δ(1,1,1): the farthest boundary
+  // point is that corner, δ√3 from the cube's surface.
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  cube_surface(0, 1, V, F);
+  Multipatch mp = unit_cube();
+  const double delta = 0.05;
+  mp.patches[0].control.row(7) += Eigen::RowVector3d::Constant(delta);
+  const BoundaryError e = spline_boundary_error(mp, V, F, 4);
+  EXPECT_NEAR(e.max, delta * std::sqrt(3.0), 1e-14);
+  EXPECT_EQ(e.max_side.patch, 0);
+  EXPECT_TRUE(e.max_uvw.isApprox(Eigen::Vector3d::Ones(), 1e-15));
+  EXPECT_TRUE(e.max_point.isApprox(Eigen::Vector3d::Constant(1 + delta), 1e-15));
+  EXPECT_NE(e.max_side.side, Side::west);  // the corner lies on an east, north or back side only
+}
+
 TEST(BoundaryError, TheCubedSphereAgainstAnInscribedPolyhedronConverges) {
   // The surface: the sphere's triangles of a fine exact sample (the shells' back sides); the
   // spline ball's boundary approaches the sphere, so the error falls under refinement.

@@ -52,10 +52,15 @@ BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V,
   Tree tree(triangles.begin(), triangles.end());
   tree.accelerate_distance_queries();
 
-  std::vector<Eigen::Vector3d> x;
+  std::vector<Eigen::Vector3d> x, at;
+  std::vector<const PatchSide*> side;
   for (const PatchSide& b : mp.boundary) {
     const TensorVolume& patch = mp.patches[b.patch];
-    for (const Eigen::Vector3d& uvw : side_samples(patch, b.side, samples_per_element)) x.push_back(patch.point(uvw));
+    for (const Eigen::Vector3d& uvw : side_samples(patch, b.side, samples_per_element)) {
+      x.push_back(patch.point(uvw));
+      at.push_back(uvw);
+      side.push_back(&b);
+    }
   }
   std::vector<double> d2(x.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size()), [&](const tbb::blocked_range<size_t>& r) {
@@ -64,9 +69,12 @@ BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V,
   BoundaryError e;
   e.samples = static_cast<long>(x.size());
   double sum = 0;
-  for (double v : d2) {  // in sample order: the same bits with any thread count
-    sum += v;
-    e.max = std::max(e.max, std::sqrt(v));
+  for (size_t i = 0; i < d2.size(); ++i) {  // in sample order: the same bits with any thread count
+    sum += d2[i];
+    if (std::sqrt(d2[i]) > e.max || i == 0) {
+      e.max = std::sqrt(d2[i]);
+      e.max_side = *side[i], e.max_uvw = at[i], e.max_point = x[i];
+    }
   }
   e.rms = std::sqrt(sum / static_cast<double>(d2.size()));
   e.diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();

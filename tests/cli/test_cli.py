@@ -171,10 +171,14 @@ expect(all(os.path.exists(os.path.join(work, f)) for f in ["ellipsoid-mfem.mesh"
                                                             "ellipsoid-spline.json", "ellipsoid.vdb"]),
        "fit --mfem --vts --json --vdb write their files")
 # This ellipsoid has 353 vertices: the gap between its ball polyhedron and the sphere is ~3% of
-# the volume, and the fit continues the boundary tets' maps into it.
+# the volume, and the fit pulls the samples there radially onto the polyhedron.
 expect(0 < fit.get("boundary_rms_error_rel", 1) < 0.01 and abs(fit.get("volume_error_rel", 1)) < 0.05,
        "the fitted ellipsoid's boundary is within 1%% and its volume within 5%%: %s" % {k: fit.get(k) for k in
                                                                          ["boundary_rms_error_rel", "volume_error_rel"]})
+at = fit.get("boundary_max_error_at", {})
+expect(1 <= at.get("patch", 0) <= 6 and at.get("side", "").startswith("back") and at.get("uvw", [0, 0, 0])[2] == 1
+       and "boundary max error is at patch" in err,
+       "fit names where the boundary max error is, on a shell's sphere side: %s" % at)
 harmonic_report = os.path.join(work, "fit-harmonic.json")
 code, out, err = run("fit", ball, "-o", os.path.join(work, "harmonic.xml"), "--elements", "4", "--map", "harmonic",
                      "--report", harmonic_report)

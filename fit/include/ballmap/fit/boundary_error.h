@@ -13,6 +13,9 @@ struct BoundaryError {
   double max = 0, rms = 0;          // absolute distances
   double max_rel = 0, rms_rel = 0;  // over the bounding-box diagonal of V
   double diagonal = 0;
+  // Where the max is: the first sample (in boundary-side order) at the largest distance.
+  PatchSide max_side;
+  Eigen::Vector3d max_uvw = Eigen::Vector3d::Zero(), max_point = Eigen::Vector3d::Zero();
 };
 
 // Samples every boundary side of mp (a PatchSide of mp.boundary) on a uniform grid of
