@@ -81,35 +81,68 @@ TEST(CubedSphere, ExactMapIsContinuousAndOnTheSphere) {
   EXPECT_THROW(cubed_sphere_map(1, {0, 0, 0}, 0.6), std::invalid_argument);
 }
 
+// The seven patches meet in 18 interfaces whose control points coincide bit for bit, the shells'
+// back sides are the boundary.
+void expect_conforming(const Multipatch& mp) {
+  ASSERT_EQ(mp.patches.size(), 7u);
+  ASSERT_EQ(mp.interfaces.size(), 18u);
+  int cube_interfaces = 0;
+  for (const Interface& f : mp.interfaces) {
+    cube_interfaces += f.first.patch == 0;
+    // Shells meet the cube with their front (w = 0) side.
+    if (f.first.patch == 0) {
+      EXPECT_EQ(f.second.side, Side::front);
+    }
+    const TensorVolume& A = mp.patches[f.first.patch];
+    const int nd = side_direction(f.first.side);
+    std::array<int, 3> ijk;
+    ijk[nd] = side_at_end(f.first.side) ? A.count(nd) - 1 : 0;
+    const int t1 = nd == 0 ? 1 : 0, t2 = nd == 2 ? 1 : 2;
+    for (ijk[t2] = 0; ijk[t2] < A.count(t2); ++ijk[t2])
+      for (ijk[t1] = 0; ijk[t1] < A.count(t1); ++ijk[t1]) {
+        const Eigen::RowVector3d x = A.control.row(A.index(ijk[0], ijk[1], ijk[2]));
+        const Eigen::RowVector3d y = mp.patches[f.second.patch].control.row(partner_index(mp, f, ijk));
+        ASSERT_TRUE(x == y) << "interface " << f.first.patch << "/" << f.second.patch << ": " << x << " vs " << y;
+      }
+  }
+  EXPECT_EQ(cube_interfaces, 6);
+  ASSERT_EQ(mp.boundary.size(), 6u);
+  for (int s = 0; s < 6; ++s) EXPECT_EQ(mp.boundary[s], (PatchSide{s + 1, Side::back}));
+}
+
 TEST(CubedSphere, EighteenInterfacesWithIdenticalControlPoints) {
   for (int p : {1, 2, 3})
     for (int n : {1, 3, 4}) {
-      const Multipatch mp = cubed_sphere_ball(p, n);
-      ASSERT_EQ(mp.patches.size(), 7u);
-      ASSERT_EQ(mp.interfaces.size(), 18u) << "p=" << p << " n=" << n;
-      int cube_interfaces = 0;
-      for (const Interface& f : mp.interfaces) {
-        cube_interfaces += f.first.patch == 0;
-        // Shells meet the cube with their front (w = 0) side.
-        if (f.first.patch == 0) {
-          EXPECT_EQ(f.second.side, Side::front);
-        }
-        const TensorVolume& A = mp.patches[f.first.patch];
-        const int nd = side_direction(f.first.side);
-        std::array<int, 3> ijk;
-        ijk[nd] = side_at_end(f.first.side) ? A.count(nd) - 1 : 0;
-        const int t1 = nd == 0 ? 1 : 0, t2 = nd == 2 ? 1 : 2;
-        for (ijk[t2] = 0; ijk[t2] < A.count(t2); ++ijk[t2])
-          for (ijk[t1] = 0; ijk[t1] < A.count(t1); ++ijk[t1]) {
-            const Eigen::RowVector3d x = A.control.row(A.index(ijk[0], ijk[1], ijk[2]));
-            const Eigen::RowVector3d y = mp.patches[f.second.patch].control.row(partner_index(mp, f, ijk));
-            ASSERT_TRUE(x == y) << "interface " << f.first.patch << "/" << f.second.patch << ": " << x << " vs " << y;
-          }
-      }
-      EXPECT_EQ(cube_interfaces, 6);
-      ASSERT_EQ(mp.boundary.size(), 6u);
-      for (int s = 0; s < 6; ++s) EXPECT_EQ(mp.boundary[s], (PatchSide{s + 1, Side::back}));
+      SCOPED_TRACE("p=" + std::to_string(p) + " n=" + std::to_string(n));
+      expect_conforming(cubed_sphere_ball(p, n));
     }
+}
+
+TEST(CubedSphere, GradedKnotLinesStayConforming) {
+  // Different breakpoints on each axis and radially: every interface still matches.
+  CubedSphereKnots k;
+  k.axes = {std::vector<double>{0, 0.2, 0.25, 0.3, 1}, std::vector<double>{0, 0.5, 0.9, 1},
+            std::vector<double>{0, 0.1, 0.6, 0.7, 0.75, 1}};
+  k.radial = {0, 0.5, 0.8, 1};
+  EXPECT_EQ(k.intervals(), 5);
+  const Multipatch mp = cubed_sphere_ball(3, k);
+  expect_conforming(mp);
+  for (int patch = 0; patch < kCubedSpherePatches; ++patch)
+    for (int d = 0; d < 3; ++d) {
+      const int axis = cubed_sphere_axis(patch, d);
+      EXPECT_EQ(mp.patches[patch].bases[d].breakpoints(), axis < 0 ? k.radial : k.axes[axis]);
+    }
+  // The shells' directions run along the axes cubed_sphere_axis names: along it x_axis increases.
+  for (int patch = 1; patch < kCubedSpherePatches; ++patch)
+    for (int d = 0; d < 2; ++d) {
+      const int axis = cubed_sphere_axis(patch, d);
+      Eigen::Vector3d lo(0.5, 0.5, 0.3), hi = lo;
+      lo(d) = 0.4, hi(d) = 0.6;
+      EXPECT_GT(cubed_sphere_map(patch, hi)(axis), cubed_sphere_map(patch, lo)(axis)) << patch << " " << d;
+    }
+  // The uniform lists give the uniform layout bit for bit.
+  const Multipatch a = cubed_sphere_ball(2, CubedSphereKnots::uniform(3)), b = cubed_sphere_ball(2, 3);
+  for (int patch = 0; patch < kCubedSpherePatches; ++patch) EXPECT_TRUE(a.patches[patch].control == b.patches[patch].control);
 }
 
 TEST(CubedSphere, SphereApproximationConvergesAtOrderPPlusOne) {
@@ -189,5 +222,10 @@ TEST(CubedSphere, SinglePatchIsSingularOnItsEdges) {
 
 TEST(CubedSphere, RejectsBadResolution) {
   EXPECT_THROW(cubed_sphere_ball(0, 2), std::invalid_argument);
+  CubedSphereKnots k = CubedSphereKnots::uniform(2);
+  k.axes[1] = {0, 0.5, 0.5, 1};  // not strictly increasing
+  EXPECT_THROW(cubed_sphere_ball(2, k), std::invalid_argument);
+  k.axes[1] = {0, 0.5, 0.9};  // does not end at 1
+  EXPECT_THROW(cubed_sphere_ball(2, k), std::invalid_argument);
   EXPECT_THROW(single_patch_ball(2, 0), std::invalid_argument);
 }

@@ -87,10 +87,52 @@ Eigen::Vector3d cubed_sphere_map(int patch, const Eigen::Vector3d& uvw, double a
 
 Multipatch cubed_sphere_ball(int degree, int elements, double a) {
   check_resolution(degree, elements);
+  return cubed_sphere_ball(degree, CubedSphereKnots::uniform(elements), a);
+}
+
+CubedSphereKnots CubedSphereKnots::uniform(int elements) {
+  CubedSphereKnots k;
+  std::vector<double> t(elements + 1);
+  for (int e = 0; e <= elements; ++e) t[e] = static_cast<double>(e) / elements;
+  k.axes = {t, t, t};
+  k.radial = t;
+  return k;
+}
+
+int CubedSphereKnots::intervals() const {
+  size_t n = radial.size();
+  for (const std::vector<double>& t : axes) n = std::max(n, t.size());
+  return static_cast<int>(n) - 1;
+}
+
+int cubed_sphere_axis(int patch, int d) {
+  if (patch < 0 || patch >= kCubedSpherePatches || d < 0 || d > 2)
+    throw std::invalid_argument("cubed sphere: no direction " + std::to_string(d) + " of patch " + std::to_string(patch));
+  if (patch == 0) return d;
+  if (d == 2) return -1;
+  const int k = (patch - 1) / 2;
+  const bool positive = (patch - 1) % 2 == 0;  // as cubed_sphere_map's t1, t2
+  return (k + 1 + (positive == (d == 0) ? 0 : 1)) % 3;
+}
+
+Multipatch cubed_sphere_ball(int degree, const CubedSphereKnots& knots, double a) {
+  const auto basis = [&](const std::vector<double>& t) {
+    bool increasing = t.size() >= 2 && t.front() == 0 && t.back() == 1;
+    for (size_t i = 1; i < t.size(); ++i) increasing = increasing && t[i] > t[i - 1];
+    if (!increasing) throw std::invalid_argument("ball layout: knot lines must increase strictly from 0 to 1");
+    std::vector<double> U(degree + 1, 0.0);
+    U.insert(U.end(), t.begin() + 1, t.end() - 1);
+    U.insert(U.end(), degree + 1, 1.0);
+    return BSplineBasis(degree, std::move(U));
+  };
+  check_resolution(degree, 1);
   std::vector<TensorVolume> patches;
-  for (int p = 0; p < kCubedSpherePatches; ++p)
-    patches.push_back(
-        interpolate(uniform_bases(degree, elements), [&](const Eigen::Vector3d& x) { return cubed_sphere_map(p, x, a); }));
+  for (int p = 0; p < kCubedSpherePatches; ++p) {
+    std::array<BSplineBasis, 3> bases{basis(knots.radial), basis(knots.radial), basis(knots.radial)};
+    for (int d = 0; d < 3; ++d)
+      if (const int axis = cubed_sphere_axis(p, d); axis >= 0) bases[d] = basis(knots.axes[axis]);
+    patches.push_back(interpolate(bases, [&](const Eigen::Vector3d& x) { return cubed_sphere_map(p, x, a); }));
+  }
   // Interpolation errors are far below the spacing of control points; round-off is ~1e-16.
   unify_side_control_points(patches, 1e-10);
   return build_multipatch(std::move(patches));

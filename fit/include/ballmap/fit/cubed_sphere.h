@@ -3,6 +3,9 @@
 // across 18 interfaces) and the single patch whose Jacobian vanishes on the cube's 12 edges.
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include "ballmap/fit/multipatch.h"
 
 namespace ballmap {
@@ -22,6 +25,22 @@ Eigen::Vector3d cubed_sphere_map(int patch, const Eigen::Vector3d& uvw, double a
 // sides made bit-identical; topology from build_multipatch (18 interfaces, the 6 shells' back
 // sides as boundary). Throws std::invalid_argument on degree < 1 or elements < 1.
 Multipatch cubed_sphere_ball(int degree, int elements, double a = 0.5);
+
+// The knot lines of a seven-patch layout that keep it conforming: the breakpoints along each cube
+// axis j (patch 0's direction j and every shell direction that runs along axis j: all of them
+// increase with x_j, see cubed_sphere_axis) and along the shells' radial direction w. Each list
+// is strictly increasing from 0 to 1.
+struct CubedSphereKnots {
+  std::array<std::vector<double>, 3> axes;
+  std::vector<double> radial;
+  static CubedSphereKnots uniform(int elements);
+  int intervals() const;  // the most intervals of any of the four lists
+};
+// The cube axis that direction d (0, 1, 2) of patch `patch` runs along, or -1 for a shell's w.
+int cubed_sphere_axis(int patch, int d);
+// cubed_sphere_ball with these knot lines (uniform(n) gives cubed_sphere_ball(degree, n)). Throws
+// std::invalid_argument on degree < 1 or a list that is not strictly increasing from 0 to 1.
+Multipatch cubed_sphere_ball(int degree, const CubedSphereKnots& knots, double a = 0.5);
 
 // The exact single-patch map of [0,1]³ onto the ball: with X = 2u-1 etc.,
 // x = X·sqrt(1 - Y²/2 - Z²/2 + Y²Z²/3) and cyclically (a smooth bijection of the cube onto the
