@@ -10,6 +10,7 @@ add_library(ballmap_fit STATIC
   src/jacobian_stats.cpp
   src/cubed_sphere.cpp
   src/boundary_error.cpp
+  src/boundary_refinement.cpp  # error-driven knot lines of the seven-patch layout
   src/ball_locator.cpp src/spline_fit.cpp src/spline_quality.cpp
   # isoparametric Poisson check (iga-check)
   src/multipatch_dofs.cpp

@@ -49,6 +49,7 @@ ballmap_fit_test(test_ball_locator test_ball_locator.cpp)
 ballmap_fit_test(test_spline_fit test_spline_fit.cpp)
 ballmap_fit_test(test_iga_poisson test_iga_poisson.cpp)
 ballmap_fit_test(test_boundary_error test_boundary_error.cpp)
+ballmap_fit_test(test_boundary_refinement test_boundary_refinement.cpp)
 ballmap_fit_test(test_spline_untangle test_spline_untangle.cpp)
 target_link_libraries(test_iga_poisson PRIVATE TBB::tbb)
 # G+Smo XML lives in io/ (which links fit/).

@@ -98,6 +98,38 @@ TEST(BoundaryError, TheCubedSphereAgainstAnInscribedPolyhedronConverges) {
   EXPECT_LT(fine, 2e-3);
 }
 
+TEST(BoundaryError, PerElementMaximaFindTheFarElement) {
+  // A cube of 2 x 2 x 2 trilinear elements whose control point over the middle of the east side
+  // (u = 1, v = w = 1/2) moves out by δ: the four east elements around it reach δ there, the rest
+  // of the boundary stays on the surface.
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  cube_surface(0, 1, V, F);
+  const BSplineBasis b = BSplineBasis::uniform(1, 2);
+  Eigen::Matrix<double, Eigen::Dynamic, 3> P(27, 3);
+  for (int k = 0, r = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) P.row(r++) << i / 2.0, j / 2.0, k / 2.0;
+  const double delta = 0.03;
+  P(2 + 3 * (1 + 3 * 1), 0) += delta;
+  const Multipatch mp = build_multipatch({TensorVolume({b, b, b}, P)});
+  const std::vector<BoundaryElementError> errors = boundary_element_errors(mp, V, F, 4);
+  ASSERT_EQ(errors.size(), 6u * 4u);
+  int far = 0;
+  for (const BoundaryElementError& e : errors) {
+    if (e.side.side == Side::east) {
+      EXPECT_EQ(e.directions, (std::array<int, 2>{1, 2}));
+      EXPECT_NEAR(e.max, delta, 1e-15);  // each of the four touches the moved point
+      ++far;
+    } else {
+      EXPECT_LT(e.max, 1e-15) << side_name(e.side.side);
+    }
+    EXPECT_NEAR(e.hi[0] - e.lo[0], 0.5, 1e-15);
+  }
+  EXPECT_EQ(far, 4);
+  EXPECT_NEAR(spline_boundary_error(mp, V, F, 4).max, delta, 1e-15);
+}
+
 TEST(BoundaryError, BadInputThrows) {
   RowMatrixX3d V;
   RowMatrixX3i F;

@@ -38,19 +38,62 @@ std::vector<Eigen::Vector3d> side_samples(const TensorVolume& V, Side s, int sam
   return uvw;
 }
 
-}  // namespace
-
-BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V, const RowMatrixX3i& F,
-                                    int samples_per_element) {
-  if (mp.boundary.empty()) throw std::invalid_argument("spline_boundary_error: the multipatch has no boundary side");
-  if (F.rows() == 0) throw std::invalid_argument("spline_boundary_error: no surface triangles");
-  if (samples_per_element < 1) throw std::invalid_argument("spline_boundary_error: samples_per_element must be >= 1");
+// The squared distances from the points x to the triangles F of V (AABB tree, in parallel).
+std::vector<double> squared_distances(const std::vector<Eigen::Vector3d>& x, const RowMatrixX3d& V, const RowMatrixX3i& F) {
   std::vector<Triangle> triangles;
   triangles.reserve(F.rows());
   auto point = [&](int v) { return Kernel::Point_3(V(v, 0), V(v, 1), V(v, 2)); };
   for (int f = 0; f < F.rows(); ++f) triangles.emplace_back(point(F(f, 0)), point(F(f, 1)), point(F(f, 2)));
   Tree tree(triangles.begin(), triangles.end());
   tree.accelerate_distance_queries();
+  std::vector<double> d2(x.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size()), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) d2[i] = tree.squared_distance(Kernel::Point_3(x[i][0], x[i][1], x[i][2]));
+  });
+  return d2;
+}
+
+void check_arguments(const Multipatch& mp, const RowMatrixX3i& F, int samples_per_element) {
+  if (mp.boundary.empty()) throw std::invalid_argument("spline_boundary_error: the multipatch has no boundary side");
+  if (F.rows() == 0) throw std::invalid_argument("spline_boundary_error: no surface triangles");
+  if (samples_per_element < 1) throw std::invalid_argument("spline_boundary_error: samples_per_element must be >= 1");
+}
+
+}  // namespace
+
+std::vector<BoundaryElementError> boundary_element_errors(const Multipatch& mp, const RowMatrixX3d& V,
+                                                          const RowMatrixX3i& F, int samples_per_element) {
+  check_arguments(mp, F, samples_per_element);
+  std::vector<Eigen::Vector3d> x;
+  for (const PatchSide& b : mp.boundary) {
+    const TensorVolume& patch = mp.patches[b.patch];
+    for (const Eigen::Vector3d& uvw : side_samples(patch, b.side, samples_per_element)) x.push_back(patch.point(uvw));
+  }
+  const std::vector<double> d2 = squared_distances(x, V, F);
+  std::vector<BoundaryElementError> errors;
+  size_t first = 0;  // the side's first sample
+  const int m = samples_per_element;
+  for (const PatchSide& b : mp.boundary) {
+    const TensorVolume& patch = mp.patches[b.patch];
+    const int normal = side_direction(b.side);
+    const int d0 = normal == 0 ? 1 : 0, d1 = normal == 2 ? 1 : 2;  // side_samples' loop order: d0 fastest
+    const std::vector<double> k0 = patch.bases[d0].breakpoints(), k1 = patch.bases[d1].breakpoints();
+    const size_t n0 = (k0.size() - 1) * m + 1, n1 = (k1.size() - 1) * m + 1;
+    for (size_t e1 = 0; e1 + 1 < k1.size(); ++e1)
+      for (size_t e0 = 0; e0 + 1 < k0.size(); ++e0) {
+        BoundaryElementError e{b, {d0, d1}, {k0[e0], k1[e1]}, {k0[e0 + 1], k1[e1 + 1]}, 0};
+        for (size_t j = e1 * m; j <= (e1 + 1) * m; ++j)
+          for (size_t i = e0 * m; i <= (e0 + 1) * m; ++i) e.max = std::max(e.max, std::sqrt(d2[first + j * n0 + i]));
+        errors.push_back(e);
+      }
+    first += n0 * n1;
+  }
+  return errors;
+}
+
+BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V, const RowMatrixX3i& F,
+                                    int samples_per_element) {
+  check_arguments(mp, F, samples_per_element);
 
   std::vector<Eigen::Vector3d> x, at;
   std::vector<const PatchSide*> side;
@@ -62,10 +105,7 @@ BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V,
       side.push_back(&b);
     }
   }
-  std::vector<double> d2(x.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size()), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) d2[i] = tree.squared_distance(Kernel::Point_3(x[i][0], x[i][1], x[i][2]));
-  });
+  const std::vector<double> d2 = squared_distances(x, V, F);
   BoundaryError e;
   e.samples = static_cast<long>(x.size());
   double sum = 0;

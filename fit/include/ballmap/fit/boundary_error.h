@@ -3,6 +3,9 @@
 // to the input surface (CGAL AABB tree), relative to the input's bounding-box diagonal.
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include "ballmap/core/tet_mesh.h"
 #include "ballmap/fit/multipatch.h"
 
@@ -25,5 +28,17 @@ struct BoundaryError {
 // F is empty or samples_per_element < 1.
 BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V, const RowMatrixX3i& F,
                                     int samples_per_element = 4);
+
+// The largest distance to the surface on each boundary element: for every side of mp.boundary and
+// every pair of knot spans [lo, hi] of its two tangential directions (increasing order), over the
+// samples of spline_boundary_error in that box (its edges included).
+struct BoundaryElementError {
+  PatchSide side;
+  std::array<int, 2> directions{};
+  std::array<double, 2> lo{}, hi{};
+  double max = 0;  // absolute
+};
+std::vector<BoundaryElementError> boundary_element_errors(const Multipatch& mp, const RowMatrixX3d& V,
+                                                          const RowMatrixX3i& F, int samples_per_element = 4);
 
 }  // namespace ballmap
