@@ -32,17 +32,17 @@ double max_error(const Multipatch& fit, const Exact& exact, int m = 21) {
   return e;
 }
 
-// The least-squares fit (λ = 0) of exact samples of the seven-patch ball map.
-Multipatch fit_exact_ball(int p, int n, double smoothing = 0) {
-  const Multipatch net = cubed_sphere_ball(p, n);
+// The least-squares fit (λ = 0) of exact samples of the seven-patch ball map on `net`.
+Multipatch fit_exact_ball(const Multipatch& net, int p, double smoothing = 0, double smoothing_span = 0) {
   Eigen::VectorXi patch;
   RowMatrixX3d uvw;
   Eigen::VectorXd w;
   fit_sample_points(net, p + 1, patch, uvw, w);
   RowMatrixX3d Y(patch.size(), 3);
   for (int s = 0; s < patch.size(); ++s) Y.row(s) = cubed_sphere_map(patch(s), uvw.row(s).transpose()).transpose();
-  return fit_least_squares(net, p + 1, Y, smoothing);
+  return fit_least_squares(net, p + 1, Y, smoothing, nullptr, smoothing_span);
 }
+Multipatch fit_exact_ball(int p, int n, double smoothing = 0) { return fit_exact_ball(cubed_sphere_ball(p, n), p, smoothing); }
 
 // Distinct control points of the seven-patch ball net (interface points are bit-identical).
 int distinct_control_points(const Multipatch& net) {
@@ -101,6 +101,19 @@ TEST(SplineFit, SmoothingBiasGrowsAsSqrtLambda) {
     EXPECT_GT(bias, 2 * std::sqrt(lambda));
     EXPECT_LT(bias, 8 * std::sqrt(lambda));
   }
+}
+
+TEST(SplineFit, SmoothingSpanScalesThePenaltyAsTheFourthPowerOfTheElementSize) {
+  // On the uniform 4-element layout, span 1/4 is the plain penalty; on elements of half that span
+  // each direction weighs (1/2)^(4/3), the element 1/16: λ at span 1/4 is λ/16 unscaled.
+  const Multipatch coarse = cubed_sphere_ball(3, 4), fine = cubed_sphere_ball(3, 8);
+  const auto difference = [&](const Multipatch& a, const Multipatch& b) {
+    return max_error(a, [&](int k, const Eigen::Vector3d& x) { return b.patches[k].point(x); });
+  };
+  EXPECT_LT(difference(fit_exact_ball(coarse, 3, 1e-4, 0.25), fit_exact_ball(coarse, 3, 1e-4)), 1e-12);
+  EXPECT_LT(difference(fit_exact_ball(fine, 3, 1e-4, 0.25), fit_exact_ball(fine, 3, 1e-4 / 16)), 1e-12);
+  // ... and that is not the unscaled λ: the bias differs by far more than round-off.
+  EXPECT_GT(difference(fit_exact_ball(fine, 3, 1e-4, 0.25), fit_exact_ball(fine, 3, 1e-4)), 1e-4);
 }
 
 TEST(SplineFit, InverseMapOfIdentityAndAffineSource) {

@@ -20,15 +20,19 @@ namespace ballmap {
 namespace {
 
 // The 1D Gauss-quadrature Gram matrices of a basis with q points per element: values (M), first (G)
-// and second (K) derivatives, M_ij = Σ_g w_g N_i(t_g) N_j(t_g) etc.
+// and second (K) derivatives, M_ij = Σ_g w_g N_i(t_g) N_j(t_g) etc., and the same with each
+// element weighted by (its length / span)^(4/3) (Ms, Gs, Ks; span 0: weight 1), so that the
+// product of the three directions' weights is (h/span)⁴ on an element of edge h.
 struct Gram1D {
-  Eigen::MatrixXd M, G, K;
+  Eigen::MatrixXd M, G, K, Ms, Gs, Ks;
 };
-Gram1D gram_matrices(const BSplineBasis& basis, int q) {
+Gram1D gram_matrices(const BSplineBasis& basis, int q, double span_length) {
   const int n = basis.count(), p = basis.degree();
-  Gram1D g{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n)};
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(n, n);
+  Gram1D g{zero, zero, zero, zero, zero, zero};
   const auto b = basis.breakpoints();
   for (size_t e = 0; e + 1 < b.size(); ++e) {
+    const double scale = span_length > 0 ? std::pow((b[e + 1] - b[e]) / span_length, 4.0 / 3.0) : 1.0;
     Eigen::VectorXd t, w;
     gauss_legendre(q, b[e], b[e + 1], t, w);
     for (int s = 0; s < q; ++s) {
@@ -36,9 +40,13 @@ Gram1D gram_matrices(const BSplineBasis& basis, int q) {
       const Eigen::MatrixXd D = basis.derivatives(span, t(s), 2);
       for (int i = 0; i <= p; ++i)
         for (int j = 0; j <= p; ++j) {
-          g.M(span - p + i, span - p + j) += w(s) * D(0, i) * D(0, j);
-          g.G(span - p + i, span - p + j) += w(s) * D(1, i) * D(1, j);
-          g.K(span - p + i, span - p + j) += w(s) * D(2, i) * D(2, j);
+          const int r = span - p + i, c = span - p + j;
+          g.M(r, c) += w(s) * D(0, i) * D(0, j);
+          g.G(r, c) += w(s) * D(1, i) * D(1, j);
+          g.K(r, c) += w(s) * D(2, i) * D(2, j);
+          g.Ms(r, c) += scale * w(s) * D(0, i) * D(0, j);
+          g.Gs(r, c) += scale * w(s) * D(1, i) * D(1, j);
+          g.Ks(r, c) += scale * w(s) * D(2, i) * D(2, j);
         }
     }
   }
@@ -72,7 +80,8 @@ void fit_sample_points(const Multipatch& net, int q, Eigen::VectorXi& patch, Row
   for (int s = 0; s < n; ++s) uvw.row(s) = xs[s].transpose();
 }
 
-Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing, Eigen::VectorXd* residuals) {
+Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing, Eigen::VectorXd* residuals,
+                             double smoothing_span) {
   for (const TensorVolume& V : net.patches)
     for (const BSplineBasis& b : V.bases)
       if (q < b.degree() + 1)
@@ -94,7 +103,8 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 3);
   for (size_t k = 0; k < net.patches.size(); ++k) {
     const TensorVolume& V = net.patches[k];
-    const std::array<Gram1D, 3> g{gram_matrices(V.bases[0], q), gram_matrices(V.bases[1], q), gram_matrices(V.bases[2], q)};
+    const std::array<Gram1D, 3> g{gram_matrices(V.bases[0], q, smoothing_span), gram_matrices(V.bases[1], q, smoothing_span),
+                                  gram_matrices(V.bases[2], q, smoothing_span)};
     const std::array<int, 3> p{V.bases[0].degree(), V.bases[1].degree(), V.bases[2].degree()};
     // Σ_s w_s N_r N_r' is M⊗M⊗M on the tensor Gauss grid; ∫|D²x|² is the sum over the Hessian's
     // entries of the Kronecker products with K (∂²) or G (∂ twice, off-diagonal entries twice).
@@ -104,12 +114,13 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
           for (int k1 = std::max(0, k0 - p[2]); k1 <= std::min(V.count(2) - 1, k0 + p[2]); ++k1)
             for (int j1 = std::max(0, j0 - p[1]); j1 <= std::min(V.count(1) - 1, j0 + p[1]); ++j1)
               for (int i1 = std::max(0, i0 - p[0]); i1 <= std::min(V.count(0) - 1, i0 + p[0]); ++i1) {
-                const double Mu = g[0].M(i0, i1), Mv = g[1].M(j0, j1), Mw = g[2].M(k0, k1);
-                const double Gu = g[0].G(i0, i1), Gv = g[1].G(j0, j1), Gw = g[2].G(k0, k1);
-                const double hessian = g[0].K(i0, i1) * Mv * Mw + Mu * g[1].K(j0, j1) * Mw + Mu * Mv * g[2].K(k0, k1) +
+                const double Mu = g[0].Ms(i0, i1), Mv = g[1].Ms(j0, j1), Mw = g[2].Ms(k0, k1);
+                const double Gu = g[0].Gs(i0, i1), Gv = g[1].Gs(j0, j1), Gw = g[2].Gs(k0, k1);
+                const double hessian = g[0].Ks(i0, i1) * Mv * Mw + Mu * g[1].Ks(j0, j1) * Mw + Mu * Mv * g[2].Ks(k0, k1) +
                                        2 * (Gu * Gv * Mw + Gu * Mv * Gw + Mu * Gv * Gw);
+                const double data = g[0].M(i0, i1) * g[1].M(j0, j1) * g[2].M(k0, k1);
                 const int row = numbering[k][V.index(i0, j0, k0)], col = numbering[k][V.index(i1, j1, k1)];
-                if (row >= col) triplets.emplace_back(row, col, Mu * Mv * Mw + smoothing * hessian);
+                if (row >= col) triplets.emplace_back(row, col, data + smoothing * hessian);
               }
   }
   for (int s = 0; s < patch.size(); ++s) {
@@ -159,12 +170,19 @@ RowMatrixX3d inverse_map_at(const TetMesh& ball, const RowMatrixX3d& source, con
 }
 
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options, FitStats* stats) {
+  return fit_inverse_map(ball, source, ball_layout(options.layout, options.degree, options.elements), options, stats);
+}
+
+Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const Multipatch& net, const FitOptions& options,
+                           FitStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   if (source.rows() != ball.V.rows())
     throw std::invalid_argument("spline fit: " + std::to_string(source.rows()) + " source positions for " +
                                 std::to_string(ball.V.rows()) + " ball vertices");
-  const Multipatch net = ball_layout(options.layout, options.degree, options.elements);
-  const int q = options.samples > 0 ? options.samples : options.degree + 1;
+  int degree = 0;
+  for (const TensorVolume& V : net.patches)
+    for (const BSplineBasis& b : V.bases) degree = std::max(degree, b.degree());
+  const int q = options.samples > 0 ? options.samples : degree + 1;
   Eigen::VectorXi patch;
   RowMatrixX3d uvw;
   Eigen::VectorXd weight;
@@ -174,7 +192,8 @@ Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, cons
   long in_gap = 0;
   const RowMatrixX3d Y = inverse_map_at(ball, source, X, &in_gap);
   Eigen::VectorXd residuals;
-  Multipatch fit = fit_least_squares(net, q, Y, options.smoothing, &residuals);
+  Multipatch fit = fit_least_squares(net, q, Y, options.smoothing, &residuals,
+                                     options.smoothing_span > 0 ? options.smoothing_span : 1.0 / options.elements);
   if (stats) {
     const double diagonal = (source.colwise().maxCoeff() - source.colwise().minCoeff()).norm();
     stats->samples = patch.size();

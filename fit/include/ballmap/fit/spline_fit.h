@@ -31,8 +31,11 @@ void fit_sample_points(const Multipatch& net, int q, Eigen::VectorXi& patch, Row
 // length scale, and the fit commutes with scaling and with affine maps of Y. Needs q >= degree + 1
 // (the data term is then the exact L² mass matrix, positive definite). residuals (optional, #S): |x(ξ_s) - y_s|. Throws std::invalid_argument on bad q,
 // λ < 0 or a wrong number of rows of Y.
+// With smoothing_span > 0 the penalty is λ Σ_elements (h_u h_v h_w / smoothing_span³)^(4/3) ∫_e |D²x|²,
+// h_d the element's knot spans: relative to the data term the same on every element when the
+// knot lines are graded (it acts at the scale of the element), λ on elements of span smoothing_span.
 Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing,
-                             Eigen::VectorXd* residuals = nullptr);
+                             Eigen::VectorXd* residuals = nullptr, double smoothing_span = 0);
 
 // The inverse map ball -> solid at the points X (#X by 3, in the closed unit ball) of the ball
 // mesh `ball` with vertex images `source`: X pulled onto the polyhedron
@@ -58,6 +61,9 @@ struct FitOptions {
   // duck_L the boundary error is rms 0.26 % / max 2.05 % of the diagonal at 1e-6 and
   // 0.22 % / 1.76 % at 1e-7.
   double smoothing = 1e-7;
+  // fit_least_squares's smoothing_span (0: 1 / elements, the span of the uniform layout, where the
+  // penalty is then the plain λ ∫|D²x|²).
+  double smoothing_span = 0;
 };
 
 struct FitStats {
@@ -75,5 +81,10 @@ struct FitStats {
 // mismatched sizes or bad options.
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const FitOptions& options = {},
                            FitStats* stats = nullptr);
+// The same on the layout `net` instead of ball_layout(options.layout, options.degree,
+// options.elements): a multipatch of options.layout with the same patches, e.g. a cubed_sphere_ball
+// on graded knot lines (options.degree and options.elements are not used).
+Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const Multipatch& net,
+                           const FitOptions& options, FitStats* stats = nullptr);
 
 }  // namespace ballmap
