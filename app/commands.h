@@ -60,6 +60,11 @@ struct FitCommand {
   std::string map = "omt";  // the ball positions fitted: "omt" (the points) or "harmonic" (point array)
   int degree = 3, elements = 8;
   double smoothing = 1e-7;
+  // Seven-patch layout: refine the knot lines under boundary elements farther than this (over the
+  // diagonal) from the input surface, at most refine_rounds times (0: uniform knots).
+  double refine_above = 0.015;
+  int refine_rounds = 6;
+  std::string knot_lines;  // a fit report whose fit.knot_lines to use instead (no refinement)
   int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report
 };
 int run_fit(const FitCommand& cmd);

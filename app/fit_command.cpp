@@ -18,6 +18,9 @@
 #include "ballmap/core/geometry.h"
 #include "ballmap/fit/ball_locator.h"
 #include "ballmap/fit/boundary_error.h"
+#include "ballmap/fit/boundary_refinement.h"
+#include "ballmap/fit/cubed_sphere.h"
+#include "ballmap/fit/multipatch_dofs.h"
 #include "ballmap/fit/iga_poisson.h"
 #include "ballmap/fit/spline_fit.h"
 #include "ballmap/fit/spline_quality.h"
@@ -47,11 +50,12 @@ nlohmann::json iga_to_json(const IgaCheck& c) {
           {"level_seconds", c.level_seconds}, {"seconds", c.seconds}};
 }
 
-// Refuses an iga-check whose finest level would not fit in memory: about 6 KB per function
-// (CSR stiffness with (2p+1)³ entries per row, the V-cycle's levels), measured 1.66 GB for
-// 279k functions at p = 3.
-void check_iga_size(const Multipatch& geometry, int levels) {
-  constexpr double kMaxFunctions = 2e6;  // ~12 GB
+// About 6 KB per function of iga-check's finest level (CSR stiffness with (2p+1)³ entries per
+// row, the V-cycle's levels), measured 1.66 GB for 279k functions at p = 3: 2M is ~12 GB.
+constexpr double kMaxIgaFunctions = 2e6;
+
+// The functions of iga-check's finest level (`levels` levels, each halving every element).
+double iga_finest_functions(const Multipatch& geometry, int levels) {
   double functions = 0;
   for (const TensorVolume& V : geometry.patches) {
     double n = 1;
@@ -59,7 +63,13 @@ void check_iga_size(const Multipatch& geometry, int levels) {
       n *= std::ldexp(static_cast<double>(b.breakpoints().size() - 1), levels - 1) + b.degree();
     functions += n;
   }
-  if (functions > kMaxFunctions)
+  return functions;
+}
+
+// Refuses an iga-check whose finest level would not fit in memory.
+void check_iga_size(const Multipatch& geometry, int levels) {
+  const double functions = iga_finest_functions(geometry, levels);
+  if (functions > kMaxIgaFunctions)
     throw InputError("", "iga-check with " + std::to_string(levels) + " levels would solve for about " +
                              std::to_string(static_cast<long>(functions)) + " functions at the finest level (~" +
                              std::to_string(static_cast<int>(functions * 6e3 / 1e9)) +
@@ -107,6 +117,30 @@ SampledVectorField sampled_inverse_map(const BallLocator& ball, const RowMatrixX
   return f;
 }
 
+// The fit.knot_lines object of a report written by `fit --report` (or `run`).
+CubedSphereKnots read_knot_lines(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot be read");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, std::string("is not JSON: ") + e.what());
+  }
+  const nlohmann::json* k = j.contains("fit") ? &j["fit"] : &j;
+  if (!k->contains("knot_lines") || !(*k)["knot_lines"].is_object())
+    throw InputError(path, "has no fit.knot_lines (written by `ballmap fit --report` with the seven-patch layout)");
+  CubedSphereKnots knots;
+  try {
+    const nlohmann::json& lines = (*k)["knot_lines"];
+    knots.axes = lines.at("axes").get<std::array<std::vector<double>, 3>>();
+    knots.radial = lines.at("radial").get<std::vector<double>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, std::string("fit.knot_lines needs 'axes' (three lists) and 'radial': ") + e.what());
+  }
+  return knots;
+}
+
 // Fits, measures, exports; returns the report's "fit" object (and "iga_check" when asked).
 nlohmann::json fit_and_export(const FitCommand& cmd) {
   const auto start = std::chrono::steady_clock::now();
@@ -126,14 +160,55 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   options.smoothing = cmd.smoothing;
   // Fit at the requested smoothing; where det J <= 0 at some Gauss or uniform point of
   // spline_quality, untangle the interior control points (boundary fixed, so the boundary error
-  // stays the least-squares fit's; at most kUntangleSeconds). Only if that leaves folds (some come
+  // stays the least-squares fit's; at most kUntangleSeconds, the last attempt twice that: a fit that
+  // untangles does so in well under a minute on the L models). Only if that leaves folds (some come
   // with the fitted boundary surface, which untangling cannot move), refit with a √10x stronger
   // curvature penalty (up to 100x) and untangle again; keep the first attempt with the fewest such
   // points.
-  constexpr double kUntangleSeconds = 120;
+  constexpr double kUntangleSeconds = 60;
+  constexpr int kAttempts = 5;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
-  const Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
+  Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
   if (cmd.iga_levels > 0) check_iga_size(ball, cmd.iga_levels);  // before any work or output
+  const RowMatrixX3i surface = boundary_faces(b.file.mesh.T);
+  const double diagonal = (b.input.colwise().maxCoeff() - b.input.colwise().minCoeff()).norm();
+  // Error-driven knot lines (seven patches): halve the spans under the boundary elements of the
+  // least-squares fit farther than refine_above from the surface, while some are and the layout
+  // stays within the control point budget (4x the uniform layout's) and iga-check's size limit.
+  CubedSphereKnots knots = CubedSphereKnots::uniform(options.elements);
+  std::vector<double> refined_max;  // the boundary max error (over the diagonal) before each refinement
+  if (!cmd.knot_lines.empty()) {
+    if (options.layout != BallLayout::seven) throw InputError(cmd.knot_lines, "--knot-lines needs --layout seven");
+    knots = read_knot_lines(cmd.knot_lines);
+    try {
+      ball = cubed_sphere_ball(options.degree, knots);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(cmd.knot_lines, std::string("fit.knot_lines: ") + e.what());
+    }
+    if (cmd.iga_levels > 0) check_iga_size(ball, cmd.iga_levels);
+  } else if (options.layout == BallLayout::seven && cmd.refine_above > 0) {
+    const int budget = 4 * number_dofs(ball).count;
+    for (int round = 0; round < cmd.refine_rounds; ++round) {
+      const Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options);
+      const std::vector<BoundaryElementError> errors = boundary_element_errors(m, b.input, surface);
+      double worst = 0;
+      for (const BoundaryElementError& e : errors) worst = std::max(worst, e.max);
+      if (worst <= cmd.refine_above * diagonal) break;
+      // Only the worst elements (within kMarkFraction of the largest error): the knot lines run through
+      // the whole ball, so each costs ~(n+p)² control points per patch it crosses.
+      constexpr double kMarkFraction = 0.8;
+      const CubedSphereKnots next =
+          refine_far_boundary_elements(knots, errors, std::max(cmd.refine_above * diagonal, kMarkFraction * worst));
+      Multipatch finer = cubed_sphere_ball(options.degree, next);
+      if (number_dofs(finer).count > budget) break;
+      if (cmd.iga_levels > 0 && iga_finest_functions(finer, cmd.iga_levels) > kMaxIgaFunctions) break;
+      refined_max.push_back(worst / diagonal);
+      std::cerr << "[fit         ] refinement " << round + 1 << ": boundary max error " << worst / diagonal
+                << " of the diagonal; knot spans per axis " << next.axes[0].size() - 1 << " " << next.axes[1].size() - 1
+                << " " << next.axes[2].size() - 1 << ", " << number_dofs(finer).count << " control points\n";
+      knots = next, ball = std::move(finer);
+    }
+  }
   FitStats stats;
   Multipatch spline;
   SplineQuality q;
@@ -141,10 +216,10 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   std::vector<double> tried;
   nlohmann::json untangle = nullptr;
   long folds = 0;
-  for (int attempt = 0; attempt < 5; ++attempt) {
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
     options.smoothing = cmd.smoothing * std::pow(10.0, 0.5 * attempt);
     FitStats s;
-    Multipatch m = fit_inverse_map(b.file.mesh, b.input, options, &s);
+    Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
     SplineQuality sq = spline_quality(m, ball, volume);
     tried.push_back(options.smoothing);
     const long fitted = sq.gauss.nonpositive + sq.uniform.nonpositive;
@@ -152,7 +227,8 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     nlohmann::json u_json = nullptr;
     if (fitted > 0) {
       std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
-      const SplineUntangleResult u = untangle_spline(m, ball, 0, 0, kUntangleSeconds);
+      const SplineUntangleResult u =
+          untangle_spline(m, ball, 0, 0, attempt + 1 < kAttempts ? kUntangleSeconds : 2 * kUntangleSeconds);
       sq = spline_quality(m, ball, volume);
       after = sq.gauss.nonpositive + sq.uniform.nonpositive;
       std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
@@ -167,13 +243,17 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     }
     if (after == 0 || options.smoothing == 0) break;
   }
-  const BoundaryError e = spline_boundary_error(spline, b.input, boundary_faces(b.file.mesh.T));
+  const BoundaryError e = spline_boundary_error(spline, b.input, surface);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   nlohmann::json j = {{"map", cmd.map},
                       {"layout", cmd.layout},
                       {"degree", cmd.degree},
                       {"elements", cmd.elements},
+                      {"knot_lines", options.layout == BallLayout::seven
+                                         ? nlohmann::json{{"axes", knots.axes}, {"radial", knots.radial}}
+                                         : nlohmann::json(nullptr)},
+                      {"refinement_max_errors_rel", refined_max},
                       {"patches", spline.patches.size()},
                       {"smoothing", smoothing},
                       {"smoothing_tried", tried},

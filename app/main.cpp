@@ -95,6 +95,12 @@ int main(int argc, char** argv) {
     cmd->add_option("--elements", fit.elements, "elements per patch direction (default 8)")->check(CLI::Range(1, 64));
     cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size (default 1e-7)")
         ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--refine-above", fit.refine_above,
+                    "seven patches: halve the knot spans under boundary elements farther than this fraction of the "
+                    "diagonal from the surface (default 0.015; 0: uniform knots)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--refine-rounds", fit.refine_rounds, "at most this many refinement rounds (default 6)")
+        ->check(CLI::Range(0, 8));
   };
 
   FitCommand fit_cmd;
@@ -112,6 +118,9 @@ int main(int argc, char** argv) {
   fit->add_option("--report", fit_cmd.report, "write the JSON report (fit quality and accuracy) here");
   fit->add_option("--iga-check", fit_cmd.iga_levels, "also run iga-check with this many levels (>= 2)")
       ->check(CLI::Range(2, 6));
+  fit->add_option("--knot-lines", fit_cmd.knot_lines,
+                  "seven patches: fit on the knot lines of this earlier fit report (its fit.knot_lines) instead of "
+                  "refining, e.g. to compare two maps on the same control points");
   add_fit_options(fit, fit_cmd);
 
   int iga_levels = 3;

@@ -65,12 +65,13 @@ with open(lines_path, "w") as lines:
         if fit_code == 0:
             r.update(json.load(open(fit_report)))
             r["fit"]["wall_seconds"] = time.perf_counter() - t1
-        # The same layout and control points on the harmonic map: the paper's promised comparison.
+        # The same layout and control points (the OMT fit's knot lines) on the harmonic map: the
+        # paper's promised comparison.
         harmonic_report = os.path.join(args.out, name + "-fit-harmonic.json")
         with open(log_path, "a") as log:
             if subprocess.call([args.exe, "fit", os.path.join(args.out, name + ".vtu"), "-o",
                                 os.path.join(args.out, name + "-harmonic.xml"), "--map", "harmonic", "--report",
-                                harmonic_report], stdout=subprocess.DEVNULL, stderr=log) == 0:
+                                harmonic_report, "--knot-lines", fit_report], stdout=subprocess.DEVNULL, stderr=log) == 0:
                 r["fit_harmonic"] = json.load(open(harmonic_report))["fit"]
         r["model"] = name
         r["wall_seconds"] = wall
@@ -108,7 +109,8 @@ for r in rows:
         continue
     b, a = r["map"]["before_repair"]["p95_abs_log_volume_ratio"], r["map"]["p95_abs_log_volume_ratio"]
     md.append("| %s | %.3f | %.3f | %.2f |" % (r["model"], b, a, a / b))
-md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction) and iga-check (3 levels: rates"
+md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction, knot spans halved under boundary"
+       " elements farther than 1.5 % of the diagonal from the surface) and iga-check (3 levels: rates"
        " level 0→1, 1→2). Done when: det J > 0 at every sampled point, boundary rms ≤ 0.5 % and max ≤ 2 % of the"
        " diagonal, and the last L2 / H1 rates ≥ p + 1 − 0.15 / p − 0.15.", "",
        "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J | det J ≤ 0 points | iga L2 rates | iga H1 rates | iga s | done when |",

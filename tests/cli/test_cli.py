@@ -179,12 +179,24 @@ at = fit.get("boundary_max_error_at", {})
 expect(1 <= at.get("patch", 0) <= 6 and at.get("side", "").startswith("back") and at.get("uvw", [0, 0, 0])[2] == 1
        and "boundary max error is at patch" in err,
        "fit names where the boundary max error is, on a shell's sphere side: %s" % at)
+lines, rounds = fit.get("knot_lines") or {}, fit.get("refinement_max_errors_rel")
+expect(len(lines.get("axes", [])) == 3 and lines.get("radial") == [0, 0.25, 0.5, 0.75, 1]
+       and all(a[0] == 0 and a[-1] == 1 and len(a) >= 5 for a in lines["axes"])
+       and isinstance(rounds, list) and all(e > 0.015 for e in rounds),
+       "the report gives the knot lines (radial uniform) and the error that triggered each refinement: %s %s"
+       % (lines, rounds))
 harmonic_report = os.path.join(work, "fit-harmonic.json")
 code, out, err = run("fit", ball, "-o", os.path.join(work, "harmonic.xml"), "--elements", "4", "--map", "harmonic",
-                     "--report", harmonic_report)
+                     "--report", harmonic_report, "--knot-lines", fit_report)
 hfit = json.load(open(harmonic_report)).get("fit", {}) if os.path.exists(harmonic_report) else {}
-expect(code == 0 and hfit.get("map") == "harmonic" and hfit.get("boundary_rms_error_rel") != fit.get("boundary_rms_error_rel"),
-       "fit --map harmonic fits the harmonic image: %s" % err.strip()[-200:])
+expect(code == 0 and hfit.get("map") == "harmonic" and hfit.get("boundary_rms_error_rel") != fit.get("boundary_rms_error_rel")
+       and hfit.get("knot_lines") == fit.get("knot_lines") and hfit.get("control_points") == fit.get("control_points"),
+       "fit --map harmonic --knot-lines fits the harmonic image on the OMT fit's knot lines: %s" % err.strip()[-200:])
+bad_lines = os.path.join(work, "bad-lines.json")
+open(bad_lines, "w").write(json.dumps({"fit": {"knot_lines": {"axes": [[0, 1], [0, 0.7, 0.5, 1], [0, 1]], "radial": [0, 1]}}}))
+code, out, err = run("fit", ball, "-o", os.path.join(work, "bad-lines.xml"), "--knot-lines", bad_lines)
+expect(code == 2 and bad_lines in err and "increase" in err and not os.path.exists(os.path.join(work, "bad-lines.xml")),
+       "fit --knot-lines with decreasing lines exits 2 naming the file: %s" % err.strip()[-200:])
 iga_report = os.path.join(work, "iga.json")
 code, out, err = run("iga-check", spline, "--levels", "2", "--report", iga_report)
 iga = json.load(open(iga_report)).get("iga_check", {}) if os.path.exists(iga_report) else {}
