@@ -216,33 +216,47 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   std::vector<double> tried;
   nlohmann::json untangle = nullptr;
   long folds = 0;
-  for (int attempt = 0; attempt < kAttempts; ++attempt) {
-    options.smoothing = cmd.smoothing * std::pow(10.0, 0.5 * attempt);
-    FitStats s;
-    Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
-    SplineQuality sq = spline_quality(m, ball, volume);
-    tried.push_back(options.smoothing);
-    const long fitted = sq.gauss.nonpositive + sq.uniform.nonpositive;
-    long after = fitted;
-    nlohmann::json u_json = nullptr;
-    if (fitted > 0) {
-      std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
-      const SplineUntangleResult u =
-          untangle_spline(m, ball, 0, 0, attempt + 1 < kAttempts ? kUntangleSeconds : 2 * kUntangleSeconds);
-      sq = spline_quality(m, ball, volume);
-      after = sq.gauss.nonpositive + sq.uniform.nonpositive;
-      std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
-                << " active-set updates, " << u.active_points << " check points in the energy, " << u.seconds << " s\n";
-      u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", after},
-                {"success", u.success},         {"active_set_updates", u.active_set_updates},
-                {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
-                {"seconds", u.seconds}};
+  bool first = true, dropped = false;  // dropped: the kept fit is the uniform layout's after refining
+  CubedSphereKnots used = knots;
+  // On the refined layout first; if folds survive every attempt there (refined elements fold more
+  // and untangle slower), once more on the uniform layout, keeping whichever leaves fewer folds.
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      if (folds == 0 || refined_max.empty()) break;
+      std::cerr << "[fit         ] folds remain on the refined layout: fitting the uniform layout instead\n";
+      knots = CubedSphereKnots::uniform(options.elements);
+      ball = ball_layout(options.layout, options.degree, options.elements);
     }
-    if (attempt == 0 || after < folds) {
-      spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
+    for (int attempt = 0; attempt < kAttempts; ++attempt) {
+      options.smoothing = cmd.smoothing * std::pow(10.0, 0.5 * attempt);
+      FitStats s;
+      Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
+      SplineQuality sq = spline_quality(m, ball, volume);
+      tried.push_back(options.smoothing);
+      const long fitted = sq.gauss.nonpositive + sq.uniform.nonpositive;
+      long after = fitted;
+      nlohmann::json u_json = nullptr;
+      if (fitted > 0) {
+        std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
+        const SplineUntangleResult u =
+            untangle_spline(m, ball, 0, 0, attempt + 1 < kAttempts ? kUntangleSeconds : 2 * kUntangleSeconds);
+        sq = spline_quality(m, ball, volume);
+        after = sq.gauss.nonpositive + sq.uniform.nonpositive;
+        std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
+                  << " active-set updates, " << u.active_points << " check points in the energy, " << u.seconds << " s\n";
+        u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", after},
+                  {"success", u.success},         {"active_set_updates", u.active_set_updates},
+                  {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
+                  {"seconds", u.seconds}};
+      }
+      if (first || after < folds) {
+        spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
+        used = knots, dropped = pass == 1, first = false;
+      }
+      if (after == 0 || options.smoothing == 0) break;
     }
-    if (after == 0 || options.smoothing == 0) break;
   }
+  knots = used;
   const BoundaryError e = spline_boundary_error(spline, b.input, surface);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -254,6 +268,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                                          ? nlohmann::json{{"axes", knots.axes}, {"radial", knots.radial}}
                                          : nlohmann::json(nullptr)},
                       {"refinement_max_errors_rel", refined_max},
+                      {"refinement_dropped", dropped},
                       {"patches", spline.patches.size()},
                       {"smoothing", smoothing},
                       {"smoothing_tried", tried},
