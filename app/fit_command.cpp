@@ -160,12 +160,11 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   options.smoothing = cmd.smoothing;
   // Fit at the requested smoothing; where det J <= 0 at some Gauss or uniform point of
   // spline_quality, untangle the interior control points (boundary fixed, so the boundary error
-  // stays the least-squares fit's; at most kUntangleSeconds, the last attempt twice that: a fit that
-  // untangles does so in well under a minute on the L models). Only if that leaves folds (some come
+  // stays the least-squares fit's; at most kUntangleSeconds). Only if that leaves folds (some come
   // with the fitted boundary surface, which untangling cannot move), refit with a √10x stronger
   // curvature penalty (up to 100x) and untangle again; keep the first attempt with the fewest such
   // points.
-  constexpr double kUntangleSeconds = 60;
+  constexpr double kUntangleSeconds = 120;
   constexpr int kAttempts = 5;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
   Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
@@ -238,8 +237,11 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       nlohmann::json u_json = nullptr;
       if (fitted > 0) {
         std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
+        // Refined layouts: half the time but the last attempt's, so a hopeless refinement gives way to the
+        // uniform layout sooner.
+        const bool refined = !refined_max.empty() && pass == 0;
         const SplineUntangleResult u =
-            untangle_spline(m, ball, 0, 0, attempt + 1 < kAttempts ? kUntangleSeconds : 2 * kUntangleSeconds);
+            untangle_spline(m, ball, 0, 0, refined && attempt + 1 < kAttempts ? kUntangleSeconds / 2 : kUntangleSeconds);
         sq = spline_quality(m, ball, volume);
         after = sq.gauss.nonpositive + sq.uniform.nonpositive;
         std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
