@@ -59,17 +59,29 @@ void check_arguments(const Multipatch& mp, const RowMatrixX3i& F, int samples_pe
   if (samples_per_element < 1) throw std::invalid_argument("spline_boundary_error: samples_per_element must be >= 1");
 }
 
+// The spline points of side_samples over every boundary side of mp, side by side, with their
+// parameters and sides (optional).
+std::vector<Eigen::Vector3d> boundary_points(const Multipatch& mp, int samples_per_element,
+                                             std::vector<Eigen::Vector3d>* at = nullptr,
+                                             std::vector<const PatchSide*>* side = nullptr) {
+  std::vector<Eigen::Vector3d> x;
+  for (const PatchSide& b : mp.boundary) {
+    const TensorVolume& patch = mp.patches[b.patch];
+    for (const Eigen::Vector3d& uvw : side_samples(patch, b.side, samples_per_element)) {
+      x.push_back(patch.point(uvw));
+      if (at) at->push_back(uvw);
+      if (side) side->push_back(&b);
+    }
+  }
+  return x;
+}
+
 }  // namespace
 
 std::vector<BoundaryElementError> boundary_element_errors(const Multipatch& mp, const RowMatrixX3d& V,
                                                           const RowMatrixX3i& F, int samples_per_element) {
   check_arguments(mp, F, samples_per_element);
-  std::vector<Eigen::Vector3d> x;
-  for (const PatchSide& b : mp.boundary) {
-    const TensorVolume& patch = mp.patches[b.patch];
-    for (const Eigen::Vector3d& uvw : side_samples(patch, b.side, samples_per_element)) x.push_back(patch.point(uvw));
-  }
-  const std::vector<double> d2 = squared_distances(x, V, F);
+  const std::vector<double> d2 = squared_distances(boundary_points(mp, samples_per_element), V, F);
   std::vector<BoundaryElementError> errors;
   size_t first = 0;  // the side's first sample
   const int m = samples_per_element;
@@ -94,17 +106,9 @@ std::vector<BoundaryElementError> boundary_element_errors(const Multipatch& mp, 
 BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V, const RowMatrixX3i& F,
                                     int samples_per_element) {
   check_arguments(mp, F, samples_per_element);
-
-  std::vector<Eigen::Vector3d> x, at;
+  std::vector<Eigen::Vector3d> at;
   std::vector<const PatchSide*> side;
-  for (const PatchSide& b : mp.boundary) {
-    const TensorVolume& patch = mp.patches[b.patch];
-    for (const Eigen::Vector3d& uvw : side_samples(patch, b.side, samples_per_element)) {
-      x.push_back(patch.point(uvw));
-      at.push_back(uvw);
-      side.push_back(&b);
-    }
-  }
+  const std::vector<Eigen::Vector3d> x = boundary_points(mp, samples_per_element, &at, &side);
   const std::vector<double> d2 = squared_distances(x, V, F);
   BoundaryError e;
   e.samples = static_cast<long>(x.size());
