@@ -245,10 +245,11 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
         sq = spline_quality(m, ball, volume);
         after = sq.gauss.nonpositive + sq.uniform.nonpositive;
         std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
-                  << " active-set updates, " << u.active_points << " check points in the energy, " << u.seconds << " s\n";
+                  << " active-set updates, " << u.rounds << " rounds (last: " << u.free_control_points << " free control points, " << u.active_points << " check points in the energy), " << u.seconds << " s\n";
         u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", after},
                   {"success", u.success},         {"active_set_updates", u.active_set_updates},
                   {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
+                  {"rounds", u.rounds},           {"free_control_points", u.free_control_points},
                   {"seconds", u.seconds}};
       }
       if (first || after < folds) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // untangle_spline: the analytic gradient of its energy against finite differences, a folded
 // seven-patch ball made valid with its boundary and interfaces kept, a fold that only the uniform
-// sample sees repaired on both samples, a valid one left untouched.
+// sample sees repaired on both samples, a deep fold repaired locally, a valid one left untouched.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -139,6 +139,28 @@ TEST(SplineUntangle, UnfoldsWhatOnlyTheUniformSampleSees) {
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
   EXPECT_EQ(uniform_jacobian_stats(fit, 25).nonpositive, 0);
   expect_boundary_kept(fit, before);
+}
+
+// A fold deep in the inner cube of a finer ball (8 elements): the first round frees only the
+// control points near it, so the six shells keep every control point bit for bit.
+TEST(SplineUntangle, UnfoldsLocallyAndKeepsTheRestOfTheNet) {
+  const Multipatch ball = cubed_sphere_ball(3, 8);
+  Multipatch fit = ball;
+  TensorVolume& cube = fit.patches[0];
+  cube.control.row(cube.index(5, 5, 5)) += Eigen::RowVector3d(0.6, 0.2, 0.1);
+  const Multipatch before = fit;
+  ASSERT_GT(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  const SplineUntangleResult r = untangle_spline(fit, ball);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.rounds, 1);
+  EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  const MultipatchDofs dofs = number_dofs(ball);
+  long interior = 0;
+  for (int g = 0; g < dofs.count; ++g) interior += !dofs.on_boundary[g];
+  EXPECT_LT(r.free_control_points, interior / 4);
+  for (size_t p = 1; p < fit.patches.size(); ++p) EXPECT_TRUE(fit.patches[p].control == before.patches[p].control) << "patch " << p;
+  EXPECT_FALSE(fit.patches[0].control == before.patches[0].control);
 }
 
 TEST(SplineUntangle, LeavesAValidSplineUntouched) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -39,7 +40,8 @@ constexpr double kActiveBelow = 0.05;
 struct DirectionTable {
   std::vector<double> node, weight;  // nodes; weight: the Gauss weights (empty for the uniform sample)
   std::vector<int> first;            // nodes: index of the first nonzero function (span - p)
-  std::vector<double> length;        // nodes: the length of the knot span (element) holding the node
+  std::vector<int> element;          // nodes: index of the element (knot span of nonzero length) holding the node
+  std::vector<double> length;        // nodes: the length of that element
   Eigen::MatrixXd value, slope;      // p+1 by nodes: N and N' of functions first .. first + p
 };
 
@@ -49,13 +51,17 @@ DirectionTable direction_table(const BSplineBasis& basis, std::vector<double> no
   t.weight = std::move(weight);
   const int p = basis.degree(), m = static_cast<int>(t.node.size());
   t.first.resize(m);
+  t.element.resize(m);
   t.length.resize(m);
+  const std::vector<double> b = basis.breakpoints();
+  const int elements = static_cast<int>(b.size()) - 1;
   t.value.resize(p + 1, m);
   t.slope.resize(p + 1, m);
   for (int q = 0; q < m; ++q) {
     const int span = basis.span(t.node[q]);
     const Eigen::MatrixXd D = basis.derivatives(span, t.node[q], 1);
     t.first[q] = span - p;
+    t.element[q] = std::clamp(static_cast<int>(std::upper_bound(b.begin(), b.end(), t.node[q]) - b.begin()) - 1, 0, elements - 1);
     t.length[q] = basis.knots()[span + 1] - basis.knots()[span];
     t.value.col(q) = D.row(0).transpose();
     t.slope.col(q) = D.row(1).transpose();
@@ -171,7 +177,16 @@ struct PatchPoints {
   std::array<CheckGrid, 2> checks;         // spline_quality's Gauss points, its uniform sample
   std::vector<ActivePoint> active;         // the check points in the energy
   std::vector<int> free;                   // control index -> unknown (free dof) or -1 (fixed)
+  std::array<int, 3> elements{};           // elements per direction
+  std::vector<char> in_energy;             // elements (u fastest): some free function is nonzero there
 };
+
+// The element of patch P (u fastest) holding point q of check grid G.
+int element_of(const PatchPoints& P, const CheckGrid& G, int q) {
+  const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
+  return G.dirs[0].element[q % mu] +
+         P.elements[0] * (G.dirs[1].element[(q / mu) % mv] + P.elements[1] * G.dirs[2].element[q / (mu * mv)]);
+}
 
 // E_ε of untangle_spline over the unknowns x (3 per free dof); the fixed control points are read
 // from the patches.
@@ -201,6 +216,7 @@ class SplineEnergy {
     for (int ek = 0; ek < nw; ek += n)
       for (int ej = 0; ej < nv; ej += n)
         for (int ei = 0; ei < nu; ei += n) {
+          if (!P.in_energy[ei / n + P.elements[0] * (ej / n + P.elements[1] * (ek / n))]) continue;
           const int f0 = tu.first[ei], f1 = tv.first[ej], f2 = tw.first[ek];
           for (int c = 0; c < m2; ++c)
             for (int b = 0; b < m1; ++b)
@@ -411,6 +427,7 @@ struct UntangleSetup {
   std::vector<PatchPoints> points;
   int n = 0;          // the energy's Gauss points per element direction
   double cube = 0;    // c³: D = det J_fit c³ / det J_ball
+  MultipatchDofs dofs;
   int unknowns = 0;
   std::vector<double> x;
 };
@@ -428,15 +445,15 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
   if (m <= 0) m = 8 * static_cast<int>(b0.breakpoints().size() - 1) + 1;
   UntangleSetup s;
   for (const BSplineBasis& b : fit.patches[0].bases) s.n = std::max(s.n, b.degree() + 1);
-  const MultipatchDofs dofs = number_dofs(fit);
-  std::vector<int> unknown(dofs.count, -1);  // global dof -> unknown
-  for (int g = 0; g < dofs.count; ++g)
-    if (!dofs.on_boundary[g]) unknown[g] = s.unknowns++;
+  s.dofs = number_dofs(fit);
   s.points.resize(n_patches);
   double volume_ball = 0, volume_fit = 0;
   for (int p = 0; p < n_patches; ++p) {
     PatchPoints& P = s.points[p];
-    for (int d = 0; d < 3; ++d) P.dirs[d] = gauss_table(fit.patches[p].bases[d], s.n);
+    for (int d = 0; d < 3; ++d) {
+      P.dirs[d] = gauss_table(fit.patches[p].bases[d], s.n);
+      P.elements[d] = static_cast<int>(P.dirs[d].node.size()) / s.n;
+    }
     for (size_t k = 0; k < P.dirs[2].node.size(); ++k)
       for (size_t j = 0; j < P.dirs[1].node.size(); ++j)
         for (size_t i = 0; i < P.dirs[0].node.size(); ++i) {
@@ -462,20 +479,76 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
       G.ball_det = grid_dets(ball.patches[p], ball.patches[p].control, G.dirs);
       G.is_active.assign(G.ball_det.size(), 0);
     }
-    P.free.resize(fit.patches[p].control.rows());
-    for (int a = 0; a < static_cast<int>(P.free.size()); ++a) P.free[a] = unknown[dofs.global[p][a]];
   }
   if (!(volume_fit > 0)) throw std::invalid_argument("untangle spline: the fit has no positive volume");
   const double c = std::cbrt(volume_ball / volume_fit);
   s.cube = c * c * c;
   for (PatchPoints& P : s.points)
     for (Eigen::Matrix3d& A : P.normalize) A *= c;
-  s.x.resize(3 * s.unknowns);
-  for (int p = n_patches - 1; p >= 0; --p)  // backwards: the first copy is written last
-    for (int a = 0; a < static_cast<int>(s.points[p].free.size()); ++a)
-      if (s.points[p].free[a] >= 0)
-        for (int d = 0; d < 3; ++d) s.x[3 * s.points[p].free[a] + d] = fit.patches[p].control(a, d);
   return s;
+}
+
+// Makes the interior global dofs marked in movable (global order) the unknowns, in global order,
+// with x from their first copies in work, puts into the energy the elements where one of their
+// functions is nonzero (the others' terms do not depend on x) and empties the active sets.
+void choose_unknowns(UntangleSetup& s, const Multipatch& work, const std::vector<char>& movable) {
+  std::vector<int> unknown(s.dofs.count, -1);  // global dof -> unknown
+  s.unknowns = 0;
+  for (int g = 0; g < s.dofs.count; ++g)
+    if (movable[g] && !s.dofs.on_boundary[g]) unknown[g] = s.unknowns++;
+  s.x.assign(3 * s.unknowns, 0.0);
+  for (int p = static_cast<int>(s.points.size()) - 1; p >= 0; --p) {  // backwards: the first copy is written last
+    PatchPoints& P = s.points[p];
+    const TensorVolume& V = work.patches[p];
+    P.free.resize(V.control.rows());
+    for (int a = 0; a < static_cast<int>(P.free.size()); ++a)
+      if ((P.free[a] = unknown[s.dofs.global[p][a]]) >= 0)
+        for (int d = 0; d < 3; ++d) s.x[3 * P.free[a] + d] = V.control(a, d);
+    P.in_energy.assign(static_cast<size_t>(P.elements[0]) * P.elements[1] * P.elements[2], 0);
+    const int p0 = V.bases[0].degree(), p1 = V.bases[1].degree(), p2 = V.bases[2].degree();
+    for (int ek = 0; ek < P.elements[2]; ++ek)
+      for (int ej = 0; ej < P.elements[1]; ++ej)
+        for (int ei = 0; ei < P.elements[0]; ++ei) {
+          const int f0 = P.dirs[0].first[ei * s.n], f1 = P.dirs[1].first[ej * s.n], f2 = P.dirs[2].first[ek * s.n];
+          bool any = false;
+          for (int c = 0; c <= p2 && !any; ++c)
+            for (int b = 0; b <= p1 && !any; ++b)
+              for (int a = 0; a <= p0 && !any; ++a) any = P.free[V.index(f0 + a, f1 + b, f2 + c)] >= 0;
+          P.in_energy[ei + P.elements[0] * (ej + P.elements[1] * ek)] = any;
+        }
+    P.active.clear();
+    for (CheckGrid& G : P.checks) std::fill(G.is_active.begin(), G.is_active.end(), 0);
+  }
+}
+
+// The global dofs whose functions are nonzero on an element within `rings` elements (in its
+// patch's element grid) of an element holding a check point with det J_fit <= 0 (det: check_dets
+// of both grids) where det J_ball > 0.
+std::vector<char> near_folds(const UntangleSetup& s, const Multipatch& work,
+                             const std::array<std::vector<std::vector<double>>, 2>& det, int rings) {
+  std::vector<char> movable(s.dofs.count, 0);
+  for (size_t p = 0; p < s.points.size(); ++p) {
+    const PatchPoints& P = s.points[p];
+    const TensorVolume& V = work.patches[p];
+    std::vector<char> folded(P.in_energy.size(), 0);
+    for (int grid = 0; grid < 2; ++grid)
+      for (size_t q = 0; q < det[grid][p].size(); ++q)
+        if (det[grid][p][q] <= 0 && P.checks[grid].ball_det[q] > 0) folded[element_of(P, P.checks[grid], static_cast<int>(q))] = 1;
+    const int ne0 = P.elements[0], ne1 = P.elements[1], ne2 = P.elements[2];
+    for (int ek = 0; ek < ne2; ++ek)
+      for (int ej = 0; ej < ne1; ++ej)
+        for (int ei = 0; ei < ne0; ++ei) {
+          if (!folded[ei + ne0 * (ej + ne1 * ek)]) continue;
+          // The functions nonzero on the elements of the box around it.
+          const int lo[3] = {std::max(ei - rings, 0), std::max(ej - rings, 0), std::max(ek - rings, 0)};
+          const int hi[3] = {std::min(ei + rings, ne0 - 1), std::min(ej + rings, ne1 - 1), std::min(ek + rings, ne2 - 1)};
+          for (int c = P.dirs[2].first[lo[2] * s.n]; c <= P.dirs[2].first[hi[2] * s.n] + V.bases[2].degree(); ++c)
+            for (int b = P.dirs[1].first[lo[1] * s.n]; b <= P.dirs[1].first[hi[1] * s.n] + V.bases[1].degree(); ++b)
+              for (int a = P.dirs[0].first[lo[0] * s.n]; a <= P.dirs[0].first[hi[0] * s.n] + V.bases[0].degree(); ++a)
+                movable[s.dofs.global[p][V.index(a, b, c)]] = 1;
+        }
+  }
+  return movable;
 }
 
 // Puts point `point` of check grid `grid` of patch p into the energy with normalize = J_ball⁻¹ c
@@ -510,14 +583,16 @@ std::pair<long, double> check_stats(const UntangleSetup& s, int grid, const std:
 }
 
 // Puts into the energy the points of check grid `grid` (det: check_dets) not in it yet where
-// det J_ball > 0 and D <= kActiveBelow; returns how many.
+// det J_ball > 0 and D <= kActiveBelow, on the elements of the energy; returns how many.
 long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std::vector<std::vector<double>>& det) {
   long added = 0;
   for (size_t p = 0; p < det.size(); ++p) {
-    const CheckGrid& G = s.points[p].checks[grid];
+    const PatchPoints& P = s.points[p];
+    const CheckGrid& G = P.checks[grid];
     if (!G.may_activate) continue;
     for (size_t q = 0; q < det[p].size(); ++q)
-      if (G.ball_det[q] > 0 && !G.is_active[q] && det[p][q] * s.cube / G.ball_det[q] <= kActiveBelow) {
+      if (G.ball_det[q] > 0 && !G.is_active[q] && det[p][q] * s.cube / G.ball_det[q] <= kActiveBelow &&
+          P.in_energy[element_of(P, G, static_cast<int>(q))]) {
         activate(s, ball, static_cast<int>(p), grid, static_cast<int>(q));
         ++added;
       }
@@ -530,6 +605,7 @@ long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std:
 double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int uniform_points_per_direction,
                               Eigen::VectorXd* gradient) {
   UntangleSetup s = untangle_setup(fit, ball, 0, std::max(uniform_points_per_direction, 2));
+  choose_unknowns(s, fit, std::vector<char>(s.dofs.count, 1));
   if (uniform_points_per_direction > 0)
     for (int p = 0; p < static_cast<int>(s.points.size()); ++p)
       for (int q = 0; q < static_cast<int>(s.points[p].checks[1].ball_det.size()); ++q)
@@ -545,91 +621,120 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, uniform_points_per_direction);
   const std::vector<PatchPoints>& points = setup.points;
-  const int unknowns = setup.unknowns, n_patches = static_cast<int>(points.size());
+  const int n_patches = static_cast<int>(points.size());
   std::vector<double>& x = setup.x;
-  const SplineEnergy energy(fit, points, unknowns, setup.n);
   SplineUntangleResult r;
-  r.free_control_points = unknowns;
   for (const PatchPoints& P : points) {
     r.points += static_cast<long>(P.checks[0].ball_det.size());
     r.uniform_points += static_cast<long>(P.checks[1].ball_det.size());
   }
-  // det J_fit on both check grids at x.
+  Multipatch work = fit;  // the fixed control points of a round and, after it, its best state
+  // det J_fit on both check grids at x (energy: the round's, it reads the fixed points from work).
   std::array<std::vector<std::vector<double>>, 2> det;
-  const auto measure = [&](long& gauss_bad, double& gauss_min, long& uniform_bad, double& uniform_min) {
+  const auto measure = [&](const SplineEnergy& energy, long& gauss_bad, double& gauss_min, long& uniform_bad,
+                           double& uniform_min) {
     for (int grid = 0; grid < 2; ++grid) det[grid] = energy.check_dets(x.data(), grid);
     std::tie(gauss_bad, gauss_min) = check_stats(setup, 0, det[0]);
     std::tie(uniform_bad, uniform_min) = check_stats(setup, 1, det[1]);
   };
-  const auto activate_all_low = [&] { return activate_low(setup, ball, 0, det[0]) + activate_low(setup, ball, 1, det[1]); };
-  measure(r.nonpositive_before, r.min_det_before, r.uniform_nonpositive_before, r.min_uniform_det_before);
+  choose_unknowns(setup, work, std::vector<char>(setup.dofs.count, 1));
+  const int interior = setup.unknowns;
+  measure(SplineEnergy(work, points, setup.unknowns, setup.n), r.nonpositive_before, r.min_det_before,
+          r.uniform_nonpositive_before, r.min_uniform_det_before);
   r.nonpositive_after = r.nonpositive_before, r.min_det_after = r.min_det_before;
   r.uniform_nonpositive_after = r.uniform_nonpositive_before, r.min_uniform_det_after = r.min_uniform_det_before;
   const long bad_before = r.nonpositive_before + r.uniform_nonpositive_before;
-  if (bad_before == 0 || unknowns == 0) {
+  if (bad_before == 0 || interior == 0) {
     r.success = bad_before == 0;
     r.seconds = seconds();
     return r;
   }
 
-  // ε continuation (as flipfix's run_schedule with Garanzha et al.'s rule) over the Gauss points
-  // and an active set of check points: after every solve both check grids are evaluated and their
-  // new low points join the energy.
-  activate_all_low();
-  std::vector<double> best = x;
+  // Rounds on growing neighbourhoods of the folds: the control points whose functions are nonzero
+  // within kRings[round] elements of a folded check point are free, the rest of the net stays; the
+  // last round frees every interior control point. Each round runs an ε continuation (as flipfix's
+  // run_schedule with Garanzha et al.'s rule) over the Gauss points of the elements it can change and
+  // an active set of check points there: after every solve both check grids are evaluated and their
+  // new low points join the energy. A round ends at success, at convergence, or after kStallSolves
+  // solves without fewer folded check points than its best.
+  constexpr int kRings[] = {1, 2, 4};
+  constexpr int kRounds = static_cast<int>(std::size(kRings)) + 1;
+  constexpr int kStallSolves = 10;
   long best_bad = bad_before;
-  long energy_bad = 0;
-  double energy_min = 0;
-  std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
   // Garanzha et al.'s first ε: a fifth of the deepest fold's D, so a nearly valid fit starts close
   // to the barrier instead of being smoothed away.
   const auto first_eps = [](double d_min) { return std::sqrt(1e-12 + 0.04 * std::pow(std::min(d_min, 0.0), 2)); };
-  double eps = first_eps(energy_min);
-  int valid_solves = 0;  // solves since the first state with det J > 0 at every check point
-  while (r.outer_iterations < kMaxOuterIterations && seconds() < time_limit_seconds) {
-    ++r.outer_iterations;
-    const double e_before = energy.evaluate(x.data(), eps, nullptr);
-    const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
-    ceres::GradientProblemSolver::Options o;
-    o.line_search_direction_type = ceres::LBFGS;
-    o.use_approximate_eigenvalue_bfgs_scaling = true;
-    o.max_num_iterations = kMaxLbfgsIterations;
-    o.max_solver_time_in_seconds = time_limit_seconds - seconds();
-    o.logging_type = ceres::SILENT;
-    ceres::GradientProblemSolver::Summary summary;
-    ceres::Solve(o, problem, x.data(), &summary);
-    r.lbfgs_iterations += static_cast<int>(summary.iterations.size());
-    const double e_after = energy.evaluate(x.data(), eps, nullptr);
-    std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
-    const bool barrier = eps <= kBarrierEps;
-    long gauss_bad = 0, uniform_bad = 0;
-    double gauss_min = 0, uniform_min = 0;
-    measure(gauss_bad, gauss_min, uniform_bad, uniform_min);
-    if (gauss_bad + uniform_bad <= best_bad) best = x, best_bad = gauss_bad + uniform_bad;
-    // det J > 0 at every check point: a few more solves raise the smallest D (a solve that folds
-    // some check point again is not kept, best is the latest valid state).
-    if (best_bad == 0 && ++valid_solves > kPolishSolves) break;
-    // The active set grows from states with every D of the energy > 0 only (during the continuation
-    // the check grids fold and unfold with it); new folded points need a fresh ε.
-    if (energy_bad == 0 && activate_all_low() > 0) {
-      ++r.active_set_updates;
-      std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
-      eps = energy_bad == 0 ? kBarrierEps : first_eps(energy_min);
-      continue;
+  for (int round = 0; round < kRounds && best_bad > 0 && seconds() < time_limit_seconds; ++round) {
+    ++r.rounds;
+    if (round + 1 < kRounds) {
+      choose_unknowns(setup, work, near_folds(setup, work, det, kRings[round]));
+      if (setup.unknowns == interior) round = kRounds - 1;  // the neighbourhood is the whole interior
+    } else {
+      choose_unknowns(setup, work, std::vector<char>(setup.dofs.count, 1));
     }
-    // No new low check point: converged at the barrier, or only check points with det J_ball <= 0 are folded.
-    if (energy_bad == 0 && barrier && e_before - e_after <= kEnergyTolerance * e_after) break;
-    eps = energy_bad == 0 ? kBarrierEps : garanzha_eps(eps, e_before, e_after, energy_min);
-  }
-  for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
-  x = std::move(best);
-  measure(r.nonpositive_after, r.min_det_after, r.uniform_nonpositive_after, r.min_uniform_det_after);
-  r.success = best_bad == 0;
-  if (best_bad < bad_before)
+    const SplineEnergy energy(work, points, setup.unknowns, setup.n);
+    r.free_control_points = setup.unknowns;
+    const auto activate_all_low = [&] { return activate_low(setup, ball, 0, det[0]) + activate_low(setup, ball, 1, det[1]); };
+    activate_all_low();
+    std::vector<double> best = x;
+    long energy_bad = 0;
+    double energy_min = 0;
+    std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
+    double eps = first_eps(energy_min);
+    int valid_solves = 0;   // solves since the first state with det J > 0 at every check point
+    int stalled_solves = 0;  // solves since the round's best state
+    for (int solve = 0; solve < kMaxOuterIterations && seconds() < time_limit_seconds; ++solve) {
+      ++r.outer_iterations;
+      const double e_before = energy.evaluate(x.data(), eps, nullptr);
+      const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
+      ceres::GradientProblemSolver::Options o;
+      o.line_search_direction_type = ceres::LBFGS;
+      o.use_approximate_eigenvalue_bfgs_scaling = true;
+      o.max_num_iterations = kMaxLbfgsIterations;
+      o.max_solver_time_in_seconds = time_limit_seconds - seconds();
+      o.logging_type = ceres::SILENT;
+      ceres::GradientProblemSolver::Summary summary;
+      ceres::Solve(o, problem, x.data(), &summary);
+      r.lbfgs_iterations += static_cast<int>(summary.iterations.size());
+      const double e_after = energy.evaluate(x.data(), eps, nullptr);
+      std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
+      const bool barrier = eps <= kBarrierEps;
+      long gauss_bad = 0, uniform_bad = 0;
+      double gauss_min = 0, uniform_min = 0;
+      measure(energy, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      ++stalled_solves;
+      if (gauss_bad + uniform_bad <= best_bad) {
+        if (gauss_bad + uniform_bad < best_bad) stalled_solves = 0;
+        best = x, best_bad = gauss_bad + uniform_bad;
+      }
+      // det J > 0 at every check point: a few more solves raise the smallest D (a solve that folds
+      // some check point again is not kept, best is the latest valid state).
+      if (best_bad == 0 && ++valid_solves > kPolishSolves) break;
+      if (best_bad > 0 && stalled_solves >= kStallSolves) break;
+      // The active set grows from states with every D of the energy > 0 only (during the continuation
+      // the check grids fold and unfold with it); new folded points need a fresh ε.
+      if (energy_bad == 0 && activate_all_low() > 0) {
+        ++r.active_set_updates;
+        std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
+        eps = energy_bad == 0 ? kBarrierEps : first_eps(energy_min);
+        continue;
+      }
+      // No new low check point: converged at the barrier, or only check points with det J_ball <= 0 are folded.
+      if (energy_bad == 0 && barrier && e_before - e_after <= kEnergyTolerance * e_after) break;
+      eps = energy_bad == 0 ? kBarrierEps : garanzha_eps(eps, e_before, e_after, energy_min);
+    }
+    r.active_points = 0;
+    for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
+    // The round's best state into work, and det there for the next round's neighbourhood.
+    x = std::move(best);
     for (int p = 0; p < n_patches; ++p)
       for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
         if (points[p].free[a] >= 0)
-          for (int d = 0; d < 3; ++d) fit.patches[p].control(a, d) = x[3 * points[p].free[a] + d];
+          for (int d = 0; d < 3; ++d) work.patches[p].control(a, d) = x[3 * points[p].free[a] + d];
+    measure(energy, r.nonpositive_after, r.min_det_after, r.uniform_nonpositive_after, r.min_uniform_det_after);
+  }
+  r.success = best_bad == 0;
+  if (best_bad < bad_before) fit = std::move(work);
   r.seconds = seconds();
   return r;
 }

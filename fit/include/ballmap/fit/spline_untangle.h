@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Untangling a fitted spline volume: Garanzha et al.'s foldover-free energy over its Gauss points
 // and the folded part of spline_quality's samples (an active set), minimized by L-BFGS (Ceres) in
-// the interior control points of the merged net, boundary fixed.
+// the interior control points near the folds (growing neighbourhoods), boundary fixed.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,10 +18,11 @@ struct SplineUntangleResult {
   long uniform_points = 0;                             // points of the uniform sample
   long uniform_nonpositive_before = 0, uniform_nonpositive_after = 0;  // uniform points with det J <= 0
   double min_uniform_det_before = 0, min_uniform_det_after = 0;        // smallest D there (where det J_ball > 0)
-  long active_points = 0;       // check points in the energy at the end
+  long active_points = 0;       // check points in the energy in the last round
   int active_set_updates = 0;   // solves after which new check points joined the energy
-  int free_control_points = 0;  // unknowns: the interior global dofs (3 coordinates each)
-  int outer_iterations = 0;     // solves (ε steps)
+  int rounds = 0;               // neighbourhoods of the folds tried (the last may be the whole interior)
+  int free_control_points = 0;  // unknowns of the last round: interior global dofs (3 coordinates each)
+  int outer_iterations = 0;     // solves (ε steps), all rounds
   int lbfgs_iterations = 0;
   double seconds = 0;
 };
@@ -29,14 +30,20 @@ struct SplineUntangleResult {
 // If det J_fit <= 0 at some of the check points, the n³ Gauss points of every element
 // (n = gauss_points_per_direction, 0: 3p/2 + 1 as spline_quality) and the m³ points of
 // uniform_jacobian_stats's grid of every patch (m = uniform_points_per_direction, 0: 8 per element
-// + 1 as spline_quality), moves the interior control points of fit's merged net (number_dofs; the
+// + 1 as spline_quality), moves interior control points of fit's merged net (number_dofs; the
 // functions on boundary sides stay fixed, so the boundary surface is unchanged bit for bit, and one
-// unknown per global dof, so every patch's copy of an interface control point gets the same value)
-// to minimize
+// unknown per global dof, so every patch's copy of an interface control point gets the same value).
+// It works in rounds: round r frees the interior control points whose functions are nonzero within
+// 1, 2, 4 elements (r = 0, 1, 2; in the element grid of the patch) of an element with a folded check
+// point, as they are after the round before, and the last round frees all of them; the rest stay
+// bit for bit. A fold is local and a fitted net is mostly valid, so the first rounds solve small
+// problems, and what is far from the folds keeps the least-squares fit. In a round the free control
+// points minimize
 //   E_ε = Σ_g w_g det J_ball(ξ_g) e_ε(J(ξ_g)) + Σ_{a ∈ A} w_a det J_ball(ξ_a) e_ε(J(ξ_a)),
 //   e_ε(J) = (1-θ) tr(JᵀJ) / χ(D, ε)^{2/3} + θ (D² + 1) / χ(D, ε),  θ = 0.8,
 // J = J_fit J_ball⁻¹ c, c = cbrt(V_ball / V_fit), D = det J,
-// with ξ_g, w_g the (p+1)³ Gauss points of every element and their weights, χ Garanzha et al.'s
+// with ξ_g, w_g the (p+1)³ Gauss points of every element where a free function is nonzero (the
+// other terms are constant) and their weights, χ Garanzha et al.'s
 // regularized det (foldover_free.h) and V_ball, V_fit = Σ_g w_g det J the two volumes by that rule
 // (V_fit depends on the boundary only, so it stays fixed): D = (det J_fit / det J_ball) /
 // (V_fit / V_ball) is the local volume ratio of the fit over the ball layout relative to the mean,
@@ -48,11 +55,13 @@ struct SplineUntangleResult {
 // untangle, but from Garanzha et al.'s first ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²) (D_min over
 // the points of the energy), so a nearly valid fit is not smoothed away: after each solve that
 // leaves some D <= 0 in the energy Garanzha et al.'s rule (garanzha_eps), else ε = 0 (the barrier,
-// +∞ unless every D in the energy > 0; the first ε again when new folded points join A). Stops
-// three solves after the first state with det J > 0 at every check point (they raise the smallest
-// D; the latest valid state is kept), when at ε = 0 E decreases by less than 10⁻³ relatively and
-// no new point joins A, after 100 solves, or at time_limit_seconds (checked between and inside
-// L-BFGS solves). So on success det J > 0 holds at exactly the points spline_quality samples with
+// +∞ unless every D in the energy > 0; the first ε again when new folded points join A; A holds
+// check points of the energy's elements only, and starts afresh each round). A round ends three
+// solves after the first state with det J > 0 at every check point (they raise the smallest D; the
+// latest valid state is kept; then untangling ends), when at ε = 0 E decreases by less than 10⁻³
+// relatively and no new point joins A, after 10 solves without fewer folded check points than the
+// best state so far, or after 100 solves; the next round starts from that best state. Untangling
+// ends at time_limit_seconds (checked between and inside L-BFGS solves). So on success det J > 0 holds at exactly the points spline_quality samples with
 // the same n and m (up to rounding: det J is evaluated by sum factorization here), not necessarily
 // in between; with n = p + 1 the checked Gauss points are the energy's and never join A. A spline with det J > 0 at
 // every check point is returned untouched; otherwise the state after a solve with the fewest check
