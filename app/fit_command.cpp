@@ -159,11 +159,11 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   options.elements = cmd.elements;
   options.smoothing = cmd.smoothing;
   // Fit at the requested smoothing; where det J <= 0 at some Gauss or uniform point of
-  // spline_quality, untangle the interior control points (boundary fixed, so the boundary error
-  // stays the least-squares fit's; at most kUntangleSeconds). Only if that leaves folds (some come
-  // with the fitted boundary surface, which untangling cannot move), refit with a √10x stronger
-  // curvature penalty (up to 100x) and untangle again; keep the first attempt with the fewest such
-  // points.
+  // spline_quality, untangle the control points near the folds (the interior ones first, then
+  // the boundary ones near folds that come with the fitted boundary surface, anchored; at most
+  // kUntangleSeconds; the boundary error is measured after). Only if that leaves folds, refit
+  // with a √10x stronger curvature penalty (up to 100x) and untangle again; keep the first attempt
+  // with the fewest such points.
   constexpr double kUntangleSeconds = 120;
   constexpr int kAttempts = 5;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
@@ -237,19 +237,17 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       nlohmann::json u_json = nullptr;
       if (fitted > 0) {
         std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
-        // Refined layouts: half the time but the last attempt's, so a hopeless refinement gives way to the
-        // uniform layout sooner.
-        const bool refined = !refined_max.empty() && pass == 0;
-        const SplineUntangleResult u =
-            untangle_spline(m, ball, 0, 0, refined && attempt + 1 < kAttempts ? kUntangleSeconds / 2 : kUntangleSeconds);
+        const SplineUntangleResult u = untangle_spline(m, ball, 0, 0, kUntangleSeconds);
         sq = spline_quality(m, ball, volume);
         after = sq.gauss.nonpositive + sq.uniform.nonpositive;
         std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
-                  << " active-set updates, " << u.rounds << " rounds (last: " << u.free_control_points << " free control points, " << u.active_points << " check points in the energy), " << u.seconds << " s\n";
+                  << " active-set updates, " << u.rounds << " rounds (last: " << u.free_control_points << " free control points, " << u.active_points << " check points in the energy), "
+                  << u.boundary_moved << " boundary control points moved (at most " << u.boundary_max_move / diagonal << " of the diagonal), " << u.seconds << " s\n";
         u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", after},
                   {"success", u.success},         {"active_set_updates", u.active_set_updates},
                   {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
                   {"rounds", u.rounds},           {"free_control_points", u.free_control_points},
+                  {"boundary_control_points_moved", u.boundary_moved}, {"boundary_max_move_rel", u.boundary_max_move / diagonal},
                   {"seconds", u.seconds}};
       }
       if (first || after < folds) {

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // untangle_spline: the analytic gradient of its energy against finite differences, a folded
 // seven-patch ball made valid with its boundary and interfaces kept, a fold that only the uniform
-// sample sees repaired on both samples, a deep fold repaired locally, a valid one left untouched.
+// sample sees repaired on both samples, a deep fold repaired locally, a fold of the boundary
+// surface repaired by moving boundary control points near it, a valid one left untouched.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -161,6 +162,37 @@ TEST(SplineUntangle, UnfoldsLocallyAndKeepsTheRestOfTheNet) {
   EXPECT_LT(r.free_control_points, interior / 4);
   for (size_t p = 1; p < fit.patches.size(); ++p) EXPECT_TRUE(fit.patches[p].control == before.patches[p].control) << "patch " << p;
   EXPECT_FALSE(fit.patches[0].control == before.patches[0].control);
+}
+
+// A fold of the boundary surface itself: boundary control point (5, 5) of shell patch 1 (8
+// elements) pushed 3 times its distance to its neighbour along u, so x_u reverses on the sphere and no
+// interior control point can lift det J there. The boundary rounds move boundary control points
+// near it only: every other patch keeps its boundary, and no point moves as far as the push.
+TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
+  const Multipatch ball = cubed_sphere_ball(3, 8);
+  Multipatch fit = ball;
+  TensorVolume& shell = fit.patches[1];
+  const int n = shell.count(2);
+  const Eigen::RowVector3d push = 3.0 * (shell.control.row(shell.index(6, 5, n - 1)) - shell.control.row(shell.index(5, 5, n - 1)));
+  shell.control.row(shell.index(5, 5, n - 1)) += push;
+  const Multipatch before = fit;
+  ASSERT_GT(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  const SplineUntangleResult r = untangle_spline(fit, ball, 0, 0, 120);
+  EXPECT_TRUE(r.success);
+  EXPECT_GE(r.rounds, 2);  // the interior round alone cannot
+  EXPECT_GT(r.boundary_moved, 0);
+  EXPECT_GT(r.boundary_max_move, 0);
+  EXPECT_LT(r.boundary_max_move, push.norm());
+  EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  const MultipatchDofs dofs = number_dofs(ball);
+  for (size_t p = 0; p < fit.patches.size(); ++p) {
+    if (p == 1) continue;
+    for (int a = 0; a < fit.patches[p].control.rows(); ++a)
+      if (dofs.on_boundary[dofs.global[p][a]]) {
+        EXPECT_TRUE(fit.patches[p].control.row(a) == before.patches[p].control.row(a)) << "patch " << p << " point " << a;
+      }
+  }
 }
 
 TEST(SplineUntangle, LeavesAValidSplineUntouched) {

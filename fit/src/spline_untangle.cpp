@@ -35,6 +35,10 @@ constexpr double kEnergyTolerance = 1e-3;
 // A check point enters the energy where D <= kActiveBelow: folded, or close enough to fold when
 // its neighbours are pushed.
 constexpr double kActiveBelow = 0.05;
+// A free boundary control point is tied to its fitted position by kAnchorWeight times the energy
+// of an element's share of the ball per (its distance / h)², h the mean element's edge in the fit:
+// moving it by h/10 costs about as much as an undistorted element.
+constexpr double kAnchorWeight = 100;
 
 // Nodes of one direction of a patch (ascending) and the basis functions nonzero there.
 struct DirectionTable {
@@ -192,8 +196,11 @@ int element_of(const PatchPoints& P, const CheckGrid& G, int q) {
 // from the patches.
 class SplineEnergy {
  public:
-  SplineEnergy(const Multipatch& fit, const std::vector<PatchPoints>& points, int unknowns, int n)
-      : fit_(fit), points_(points), unknowns_(unknowns), n_(n) {}
+  // anchor: 3 per unknown, the position a free boundary control point is tied to with weight
+  // anchor_weight (NaN for the interior ones).
+  SplineEnergy(const Multipatch& fit, const std::vector<PatchPoints>& points, int unknowns, int n,
+               const std::vector<double>& anchor, double anchor_weight)
+      : fit_(fit), points_(points), unknowns_(unknowns), n_(n), anchor_(anchor), anchor_weight_(anchor_weight) {}
 
   int num_parameters() const { return 3 * unknowns_; }
 
@@ -355,6 +362,11 @@ class SplineEnergy {
           if (points_[p].free[a] >= 0)
             for (int d = 0; d < 3; ++d) gradient[3 * points_[p].free[a] + d] += grad[p](a, d);
     }
+    for (int i = 0; i < num_parameters(); ++i)
+      if (!std::isnan(anchor_[i])) {
+        total += anchor_weight_ * (x[i] - anchor_[i]) * (x[i] - anchor_[i]);
+        if (gradient) gradient[i] += 2 * anchor_weight_ * (x[i] - anchor_[i]);
+      }
     return total;
   }
 
@@ -375,12 +387,45 @@ class SplineEnergy {
     return {nonpositive, min_det};
   }
 
-  // det J_fit at every point of check grid `grid` of every patch (patch by patch, u fastest), in parallel.
-  std::vector<std::vector<double>> check_dets(const double* x, int grid) const {
-    std::vector<std::vector<double>> det(points_.size());
-    tbb::parallel_for(0, static_cast<int>(points_.size()),
-                      [&](int p) { det[p] = grid_dets(fit_.patches[p], controls(p, x), points_[p].checks[grid].dirs); });
-    return det;
+  // det J_fit at every point of check grid `grid` of every patch (patch by patch, u fastest), in
+  // parallel: where det[p] is empty at all of them, else (det[p] then holds the state of the fixed
+  // control points) at those in the box of the patch's energy elements, the others do not depend on x.
+  void update_check_dets(const double* x, int grid, std::vector<std::vector<double>>& det) const {
+    det.resize(points_.size());
+    tbb::parallel_for(0, static_cast<int>(points_.size()), [&](int p) {
+      const PatchPoints& P = points_[p];
+      const std::array<DirectionTable, 3>& t = P.checks[grid].dirs;
+      if (det[p].empty()) {
+        det[p] = grid_dets(fit_.patches[p], controls(p, x), t);
+        return;
+      }
+      std::array<int, 3> lo{P.elements[0], P.elements[1], P.elements[2]}, hi{-1, -1, -1};
+      for (int e = 0; e < static_cast<int>(P.in_energy.size()); ++e)
+        if (P.in_energy[e]) {
+          const int ijk[3] = {e % P.elements[0], (e / P.elements[0]) % P.elements[1], e / (P.elements[0] * P.elements[1])};
+          for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], ijk[d]), hi[d] = std::max(hi[d], ijk[d]);
+        }
+      if (hi[0] < 0) return;
+      std::array<DirectionTable, 3> box;
+      std::array<int, 3> offset{};
+      for (int d = 0; d < 3; ++d) {
+        const std::vector<int>& element = t[d].element;
+        const int q0 = static_cast<int>(std::lower_bound(element.begin(), element.end(), lo[d]) - element.begin());
+        const int q1 = static_cast<int>(std::upper_bound(element.begin(), element.end(), hi[d]) - element.begin());
+        offset[d] = q0;
+        box[d].node.assign(t[d].node.begin() + q0, t[d].node.begin() + q1);
+        box[d].first.assign(t[d].first.begin() + q0, t[d].first.begin() + q1);
+        box[d].value = t[d].value.middleCols(q0, q1 - q0);
+        box[d].slope = t[d].slope.middleCols(q0, q1 - q0);
+      }
+      const std::vector<double> sub = grid_dets(fit_.patches[p], controls(p, x), box);
+      const size_t mu = t[0].node.size(), mv = t[1].node.size();
+      const size_t bu = box[0].node.size(), bv = box[1].node.size(), bw = box[2].node.size();
+      for (size_t k = 0; k < bw; ++k)
+        for (size_t j = 0; j < bv; ++j)
+          for (size_t i = 0; i < bu; ++i)
+            det[p][(i + offset[0]) + mu * ((j + offset[1]) + mv * (k + offset[2]))] = sub[i + bu * (j + bv * k)];
+    });
   }
 
  private:
@@ -395,6 +440,8 @@ class SplineEnergy {
   const Multipatch& fit_;
   const std::vector<PatchPoints>& points_;
   int unknowns_, n_;
+  const std::vector<double>& anchor_;
+  double anchor_weight_;
 };
 
 // E_ε as a Ceres first-order function; a non-finite value is a failed evaluation (the line
@@ -430,6 +477,8 @@ struct UntangleSetup {
   MultipatchDofs dofs;
   int unknowns = 0;
   std::vector<double> x;
+  std::vector<double> anchor;  // 3 per unknown: a free boundary control point's fitted position, NaN inside
+  double anchor_weight = 0;    // kAnchorWeight times an element's share of V_ball over h², h = cbrt(V_fit / elements)
 };
 
 UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n, int m) {
@@ -482,28 +531,37 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
   }
   if (!(volume_fit > 0)) throw std::invalid_argument("untangle spline: the fit has no positive volume");
   const double c = std::cbrt(volume_ball / volume_fit);
+  double elements = 0;
+  for (const PatchPoints& P : s.points) elements += static_cast<double>(P.elements[0]) * P.elements[1] * P.elements[2];
+  s.anchor_weight = kAnchorWeight * (volume_ball / elements) / std::pow(volume_fit / elements, 2.0 / 3.0);
   s.cube = c * c * c;
   for (PatchPoints& P : s.points)
     for (Eigen::Matrix3d& A : P.normalize) A *= c;
   return s;
 }
 
-// Makes the interior global dofs marked in movable (global order) the unknowns, in global order,
-// with x from their first copies in work, puts into the energy the elements where one of their
+// Makes the global dofs marked in movable (global order; boundary ones only with boundary) the
+// unknowns, in global order, with x from their first copies in work and the boundary ones
+// anchored at their first copies in fit, puts into the energy the elements where one of their
 // functions is nonzero (the others' terms do not depend on x) and empties the active sets.
-void choose_unknowns(UntangleSetup& s, const Multipatch& work, const std::vector<char>& movable) {
+void choose_unknowns(UntangleSetup& s, const Multipatch& fit, const Multipatch& work, const std::vector<char>& movable,
+                     bool boundary) {
   std::vector<int> unknown(s.dofs.count, -1);  // global dof -> unknown
   s.unknowns = 0;
   for (int g = 0; g < s.dofs.count; ++g)
-    if (movable[g] && !s.dofs.on_boundary[g]) unknown[g] = s.unknowns++;
+    if (movable[g] && (boundary || !s.dofs.on_boundary[g])) unknown[g] = s.unknowns++;
   s.x.assign(3 * s.unknowns, 0.0);
+  s.anchor.assign(3 * s.unknowns, std::numeric_limits<double>::quiet_NaN());
   for (int p = static_cast<int>(s.points.size()) - 1; p >= 0; --p) {  // backwards: the first copy is written last
     PatchPoints& P = s.points[p];
     const TensorVolume& V = work.patches[p];
     P.free.resize(V.control.rows());
     for (int a = 0; a < static_cast<int>(P.free.size()); ++a)
       if ((P.free[a] = unknown[s.dofs.global[p][a]]) >= 0)
-        for (int d = 0; d < 3; ++d) s.x[3 * P.free[a] + d] = V.control(a, d);
+        for (int d = 0; d < 3; ++d) {
+          s.x[3 * P.free[a] + d] = V.control(a, d);
+          if (s.dofs.on_boundary[s.dofs.global[p][a]]) s.anchor[3 * P.free[a] + d] = fit.patches[p].control(a, d);
+        }
     P.in_energy.assign(static_cast<size_t>(P.elements[0]) * P.elements[1] * P.elements[2], 0);
     const int p0 = V.bases[0].degree(), p1 = V.bases[1].degree(), p2 = V.bases[2].degree();
     for (int ek = 0; ek < P.elements[2]; ++ek)
@@ -522,7 +580,7 @@ void choose_unknowns(UntangleSetup& s, const Multipatch& work, const std::vector
 }
 
 // The global dofs whose functions are nonzero on an element within `rings` elements (in its
-// patch's element grid) of an element holding a check point with det J_fit <= 0 (det: check_dets
+// patch's element grid) of an element holding a check point with det J_fit <= 0 (det: update_check_dets
 // of both grids) where det J_ball > 0.
 std::vector<char> near_folds(const UntangleSetup& s, const Multipatch& work,
                              const std::array<std::vector<std::vector<double>>, 2>& det, int rings) {
@@ -569,7 +627,7 @@ void activate(UntangleSetup& s, const Multipatch& ball, int p, int grid, int poi
   G.is_active[point] = 1;
 }
 
-// The points of check grid `grid` with det J_fit <= 0 (det: check_dets) and the smallest D there
+// The points of check grid `grid` with det J_fit <= 0 (det: update_check_dets) and the smallest D there
 // (where det J_ball > 0).
 std::pair<long, double> check_stats(const UntangleSetup& s, int grid, const std::vector<std::vector<double>>& det) {
   long nonpositive = 0;
@@ -582,7 +640,7 @@ std::pair<long, double> check_stats(const UntangleSetup& s, int grid, const std:
   return {nonpositive, min_det};
 }
 
-// Puts into the energy the points of check grid `grid` (det: check_dets) not in it yet where
+// Puts into the energy the points of check grid `grid` (det: update_check_dets) not in it yet where
 // det J_ball > 0 and D <= kActiveBelow, on the elements of the energy; returns how many.
 long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std::vector<std::vector<double>>& det) {
   long added = 0;
@@ -600,17 +658,38 @@ long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std:
   return added;
 }
 
+// Puts into the energy every point of the uniform check grid on a boundary side of ball (the
+// sphere) on the elements of the energy, where det J_ball > 0: when boundary control points move,
+// det J there is no longer tied to the Gauss points below it.
+void activate_boundary_sides(UntangleSetup& s, const Multipatch& ball) {
+  for (const PatchSide& b : ball.boundary) {
+    const PatchPoints& P = s.points[b.patch];
+    const CheckGrid& G = P.checks[1];
+    const int d = side_direction(b.side);
+    const int m[3] = {static_cast<int>(G.dirs[0].node.size()), static_cast<int>(G.dirs[1].node.size()),
+                      static_cast<int>(G.dirs[2].node.size())};
+    const int e = (d + 1) % 3, f = (d + 2) % 3;
+    for (int j = 0; j < m[f]; ++j)
+      for (int i = 0; i < m[e]; ++i) {
+        int ijk[3];
+        ijk[d] = side_at_end(b.side) ? m[d] - 1 : 0, ijk[e] = i, ijk[f] = j;
+        const int q = ijk[0] + m[0] * (ijk[1] + m[1] * ijk[2]);
+        if (G.ball_det[q] > 0 && !G.is_active[q] && P.in_energy[element_of(P, G, q)]) activate(s, ball, b.patch, 1, q);
+      }
+  }
+}
+
 }  // namespace
 
 double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int uniform_points_per_direction,
                               Eigen::VectorXd* gradient) {
   UntangleSetup s = untangle_setup(fit, ball, 0, std::max(uniform_points_per_direction, 2));
-  choose_unknowns(s, fit, std::vector<char>(s.dofs.count, 1));
+  choose_unknowns(s, fit, fit, std::vector<char>(s.dofs.count, 1), false);
   if (uniform_points_per_direction > 0)
     for (int p = 0; p < static_cast<int>(s.points.size()); ++p)
       for (int q = 0; q < static_cast<int>(s.points[p].checks[1].ball_det.size()); ++q)
         if (s.points[p].checks[1].ball_det[q] > 0) activate(s, ball, p, 1, q);
-  const SplineEnergy energy(fit, s.points, s.unknowns, s.n);
+  const SplineEnergy energy(fit, s.points, s.unknowns, s.n, s.anchor, s.anchor_weight);
   if (gradient) gradient->resize(energy.num_parameters());
   return energy.evaluate(s.x.data(), eps, gradient ? gradient->data() : nullptr);
 }
@@ -628,18 +707,18 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     r.points += static_cast<long>(P.checks[0].ball_det.size());
     r.uniform_points += static_cast<long>(P.checks[1].ball_det.size());
   }
-  Multipatch work = fit;  // the fixed control points of a round and, after it, its best state
+  Multipatch work = fit;  // the fixed control points of a round and, after it, the state the next starts from
   // det J_fit on both check grids at x (energy: the round's, it reads the fixed points from work).
   std::array<std::vector<std::vector<double>>, 2> det;
   const auto measure = [&](const SplineEnergy& energy, long& gauss_bad, double& gauss_min, long& uniform_bad,
                            double& uniform_min) {
-    for (int grid = 0; grid < 2; ++grid) det[grid] = energy.check_dets(x.data(), grid);
+    for (int grid = 0; grid < 2; ++grid) energy.update_check_dets(x.data(), grid, det[grid]);
     std::tie(gauss_bad, gauss_min) = check_stats(setup, 0, det[0]);
     std::tie(uniform_bad, uniform_min) = check_stats(setup, 1, det[1]);
   };
-  choose_unknowns(setup, work, std::vector<char>(setup.dofs.count, 1));
+  choose_unknowns(setup, fit, work, std::vector<char>(setup.dofs.count, 1), false);
   const int interior = setup.unknowns;
-  measure(SplineEnergy(work, points, setup.unknowns, setup.n), r.nonpositive_before, r.min_det_before,
+  measure(SplineEnergy(work, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight), r.nonpositive_before, r.min_det_before,
           r.uniform_nonpositive_before, r.min_uniform_det_before);
   r.nonpositive_after = r.nonpositive_before, r.min_det_after = r.min_det_before;
   r.uniform_nonpositive_after = r.uniform_nonpositive_before, r.min_uniform_det_after = r.min_uniform_det_before;
@@ -651,39 +730,66 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   }
 
   // Rounds on growing neighbourhoods of the folds: the control points whose functions are nonzero
-  // within kRings[round] elements of a folded check point are free, the rest of the net stays; the
-  // last round frees every interior control point. Each round runs an ε continuation (as flipfix's
-  // run_schedule with Garanzha et al.'s rule) over the Gauss points of the elements it can change and
-  // an active set of check points there: after every solve both check grids are evaluated and their
-  // new low points join the energy. A round ends at success, at convergence, or after kStallSolves
-  // solves without fewer folded check points than its best.
-  constexpr int kRings[] = {1, 2, 4};
-  constexpr int kRounds = static_cast<int>(std::size(kRings)) + 1;
+  // within `rings` elements of a folded check point are free, the rest of the net stays; the
+  // boundary ones too (anchored) in the last rounds, for the folds that come with the fitted
+  // boundary surface. A round whose unknowns are the last round's is skipped. Each round runs an ε
+  // continuation (as flipfix's run_schedule with Garanzha et al.'s rule) over the Gauss points of
+  // the elements it can change and an active set of check points there: after every solve both
+  // check grids are evaluated and their new low points join the energy. A round ends at success,
+  // at convergence, or after kStallSolves solves without progress.
+  struct Round {
+    int rings;
+    bool boundary;
+  };
+  constexpr Round kRounds[] = {{1, false}, {1, true}, {2, true}, {4, true}};
   constexpr int kStallSolves = 10;
+  std::vector<char> last_unknowns;  // global dofs: unknown in the last round
   long best_bad = bad_before;
+  Multipatch best_net = fit;  // the state with the fewest folded check points (the latest of equals)
+  // net with the unknowns at x (the current round's).
+  const auto with_unknowns = [&](Multipatch net) {
+    for (int p = 0; p < n_patches; ++p)
+      for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
+        if (points[p].free[a] >= 0)
+          for (int d = 0; d < 3; ++d) net.patches[p].control(a, d) = x[3 * points[p].free[a] + d];
+    return net;
+  };
   // Garanzha et al.'s first ε: a fifth of the deepest fold's D, so a nearly valid fit starts close
   // to the barrier instead of being smoothed away.
   const auto first_eps = [](double d_min) { return std::sqrt(1e-12 + 0.04 * std::pow(std::min(d_min, 0.0), 2)); };
-  for (int round = 0; round < kRounds && best_bad > 0 && seconds() < time_limit_seconds; ++round) {
+  double eps = 0;  // ε of the continuation; 0 before the first round
+  for (const Round& round : kRounds) {
+    if (best_bad == 0 || seconds() >= time_limit_seconds) break;
+    // Half the time left, the last round all of it.
+    const double round_end = &round == &kRounds[std::size(kRounds) - 1]
+                                 ? time_limit_seconds
+                                 : seconds() + 0.5 * (time_limit_seconds - seconds());
+    std::vector<char> movable = near_folds(setup, work, det, round.rings);
+    for (int g = 0; g < setup.dofs.count; ++g) movable[g] = movable[g] && (round.boundary || !setup.dofs.on_boundary[g]);
+    if (movable == last_unknowns) continue;
+    last_unknowns = movable;
     ++r.rounds;
-    if (round + 1 < kRounds) {
-      choose_unknowns(setup, work, near_folds(setup, work, det, kRings[round]));
-      if (setup.unknowns == interior) round = kRounds - 1;  // the neighbourhood is the whole interior
-    } else {
-      choose_unknowns(setup, work, std::vector<char>(setup.dofs.count, 1));
-    }
-    const SplineEnergy energy(work, points, setup.unknowns, setup.n);
+    choose_unknowns(setup, fit, work, movable, round.boundary);
+    const SplineEnergy energy(work, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
     r.free_control_points = setup.unknowns;
     const auto activate_all_low = [&] { return activate_low(setup, ball, 0, det[0]) + activate_low(setup, ball, 1, det[1]); };
     activate_all_low();
-    std::vector<double> best = x;
+    if (round.boundary) activate_boundary_sides(setup, ball);
+    // The round's state with the fewest folded check points (at first the state it starts from) and
+    // the smallest D over the check points there and at the latest state.
+    std::vector<double> round_best = x;
+    long round_best_bad = std::numeric_limits<long>::max();
+    double round_best_min = -std::numeric_limits<double>::infinity(), last_min = round_best_min;
     long energy_bad = 0;
     double energy_min = 0;
     std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
-    double eps = first_eps(energy_min);
+    // The continuation goes on where the last round left it, unless the new elements bring a fold
+    // that needs less.
+    eps = eps > 0 ? std::min(eps, first_eps(energy_min)) : first_eps(energy_min);
     int valid_solves = 0;   // solves since the first state with det J > 0 at every check point
-    int stalled_solves = 0;  // solves since the round's best state
-    for (int solve = 0; solve < kMaxOuterIterations && seconds() < time_limit_seconds; ++solve) {
+    int stalled_solves = 0;  // solves without progress
+    long fewest_energy_bad = energy_bad;
+    for (int solve = 0; solve < kMaxOuterIterations && seconds() < round_end; ++solve) {
       ++r.outer_iterations;
       const double e_before = energy.evaluate(x.data(), eps, nullptr);
       const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
@@ -691,7 +797,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       o.line_search_direction_type = ceres::LBFGS;
       o.use_approximate_eigenvalue_bfgs_scaling = true;
       o.max_num_iterations = kMaxLbfgsIterations;
-      o.max_solver_time_in_seconds = time_limit_seconds - seconds();
+      o.max_solver_time_in_seconds = round_end - seconds();
       o.logging_type = ceres::SILENT;
       ceres::GradientProblemSolver::Summary summary;
       ceres::Solve(o, problem, x.data(), &summary);
@@ -702,10 +808,19 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       long gauss_bad = 0, uniform_bad = 0;
       double gauss_min = 0, uniform_min = 0;
       measure(energy, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      // Progress: fewer folded check points than the best state, or fewer folded points of the energy
+      // than before in this round (deep folds unfold through states with more shallow ones).
       ++stalled_solves;
+      if (energy_bad < fewest_energy_bad) fewest_energy_bad = energy_bad, stalled_solves = 0;
+      last_min = std::min(gauss_min, uniform_min);
+      if (gauss_bad + uniform_bad <= round_best_bad)
+        round_best = x, round_best_bad = gauss_bad + uniform_bad, round_best_min = last_min;
       if (gauss_bad + uniform_bad <= best_bad) {
         if (gauss_bad + uniform_bad < best_bad) stalled_solves = 0;
-        best = x, best_bad = gauss_bad + uniform_bad;
+        best_bad = gauss_bad + uniform_bad;
+        best_net = with_unknowns(work);
+        r.nonpositive_after = gauss_bad, r.min_det_after = gauss_min;
+        r.uniform_nonpositive_after = uniform_bad, r.min_uniform_det_after = uniform_min;
       }
       // det J > 0 at every check point: a few more solves raise the smallest D (a solve that folds
       // some check point again is not kept, best is the latest valid state).
@@ -725,16 +840,31 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     }
     r.active_points = 0;
     for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
-    // The round's best state into work, and det there for the next round's neighbourhood.
-    x = std::move(best);
-    for (int p = 0; p < n_patches; ++p)
-      for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
-        if (points[p].free[a] >= 0)
-          for (int d = 0; d < 3; ++d) work.patches[p].control(a, d) = x[3 * points[p].free[a] + d];
-    measure(energy, r.nonpositive_after, r.min_det_after, r.uniform_nonpositive_after, r.min_uniform_det_after);
+    // The next round starts from the latest state, which the continuation has brought closest to the
+    // barrier (deep folds unfold through states with more shallow ones), unless the round's best
+    // state has the larger smallest D; det there gives the next round's neighbourhood.
+    if (last_min < round_best_min) {
+      x = std::move(round_best);
+      long gauss_bad = 0, uniform_bad = 0;
+      double gauss_min = 0, uniform_min = 0;
+      measure(energy, gauss_bad, gauss_min, uniform_bad, uniform_min);
+    }
+    work = with_unknowns(work);
   }
   r.success = best_bad == 0;
-  if (best_bad < bad_before) fit = std::move(work);
+  if (best_bad < bad_before) {
+    work = std::move(best_net);
+    std::vector<char> seen(setup.dofs.count, 0);
+    for (size_t p = 0; p < fit.patches.size(); ++p)
+      for (int a = 0; a < fit.patches[p].control.rows(); ++a)
+        if (const int g = setup.dofs.global[p][a]; setup.dofs.on_boundary[g] && !seen[g]) {
+          seen[g] = 1;
+          const double move = (work.patches[p].control.row(a) - fit.patches[p].control.row(a)).norm();
+          r.boundary_moved += move > 0;
+          r.boundary_max_move = std::max(r.boundary_max_move, move);
+        }
+    fit = std::move(work);
+  }
   r.seconds = seconds();
   return r;
 }

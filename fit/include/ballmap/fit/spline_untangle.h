@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Untangling a fitted spline volume: Garanzha et al.'s foldover-free energy over its Gauss points
 // and the folded part of spline_quality's samples (an active set), minimized by L-BFGS (Ceres) in
-// the interior control points near the folds (growing neighbourhoods), boundary fixed.
+// the control points near the folds (growing neighbourhoods; the boundary ones, anchored, last).
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +23,8 @@ struct SplineUntangleResult {
   int rounds = 0;               // neighbourhoods of the folds tried (the last may be the whole interior)
   int free_control_points = 0;  // unknowns of the last round: interior global dofs (3 coordinates each)
   int outer_iterations = 0;     // solves (ε steps), all rounds
+  int boundary_moved = 0;       // boundary control points (global dofs) moved by the boundary rounds
+  double boundary_max_move = 0;  // the largest such move (model units)
   int lbfgs_iterations = 0;
   double seconds = 0;
 };
@@ -30,16 +32,20 @@ struct SplineUntangleResult {
 // If det J_fit <= 0 at some of the check points, the n³ Gauss points of every element
 // (n = gauss_points_per_direction, 0: 3p/2 + 1 as spline_quality) and the m³ points of
 // uniform_jacobian_stats's grid of every patch (m = uniform_points_per_direction, 0: 8 per element
-// + 1 as spline_quality), moves interior control points of fit's merged net (number_dofs; the
-// functions on boundary sides stay fixed, so the boundary surface is unchanged bit for bit, and one
-// unknown per global dof, so every patch's copy of an interface control point gets the same value).
-// It works in rounds: round r frees the interior control points whose functions are nonzero within
-// 1, 2, 4 elements (r = 0, 1, 2; in the element grid of the patch) of an element with a folded check
-// point, as they are after the round before, and the last round frees all of them; the rest stay
-// bit for bit. A fold is local and a fitted net is mostly valid, so the first rounds solve small
-// problems, and what is far from the folds keeps the least-squares fit. In a round the free control
-// points minimize
-//   E_ε = Σ_g w_g det J_ball(ξ_g) e_ε(J(ξ_g)) + Σ_{a ∈ A} w_a det J_ball(ξ_a) e_ε(J(ξ_a)),
+// + 1 as spline_quality), moves control points of fit's merged net (number_dofs: one unknown per
+// global dof, so every patch's copy of an interface control point gets the same value). It works
+// in rounds on the control points whose functions are nonzero within k elements (in the element
+// grid of the patch) of an element with a folded check point, as they are after the round before:
+// the interior ones for k = 1, 2, 4, then with the boundary ones too for k = 1, 2; a round with
+// the same unknowns as the one before is skipped, and the rest of the net stays bit for bit. A
+// fold is local and a fitted net is mostly valid, so the rounds solve small problems and what is
+// far from the folds keeps the least-squares fit. The boundary rounds are for folds that come with
+// the fitted boundary surface (at the Gauss points next to the sphere, where no interior control
+// point can lift them); only they change the boundary surface, near those folds, and each free
+// boundary control point P is tied to its fitted position P₀ by W |P - P₀|² / h², h = cbrt(V_fit /
+// elements), W = 100 V_ball / elements: moving it by h/10 costs about an undistorted element's
+// energy. In a round the free control points minimize
+//   E_ε = Σ_g w_g det J_ball(ξ_g) e_ε(J(ξ_g)) + Σ_{a ∈ A} w_a det J_ball(ξ_a) e_ε(J(ξ_a)) (+ the ties),
 //   e_ε(J) = (1-θ) tr(JᵀJ) / χ(D, ε)^{2/3} + θ (D² + 1) / χ(D, ε),  θ = 0.8,
 // J = J_fit J_ball⁻¹ c, c = cbrt(V_ball / V_fit), D = det J,
 // with ξ_g, w_g the (p+1)³ Gauss points of every element where a free function is nonzero (the
