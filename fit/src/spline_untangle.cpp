@@ -731,7 +731,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
 
   // Rounds on growing neighbourhoods of the folds: the control points whose functions are nonzero
   // within `rings` elements of a folded check point are free, the rest of the net stays; the
-  // boundary ones too (anchored) in the last rounds, for the folds that come with the fitted
+  // boundary ones too (anchored) after the first round, for the folds that come with the fitted
   // boundary surface. A round whose unknowns are the last round's is skipped. Each round runs an ε
   // continuation (as flipfix's run_schedule with Garanzha et al.'s rule) over the Gauss points of
   // the elements it can change and an active set of check points there: after every solve both

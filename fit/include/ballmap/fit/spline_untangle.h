@@ -33,48 +33,60 @@ struct SplineUntangleResult {
 // (n = gauss_points_per_direction, 0: 3p/2 + 1 as spline_quality) and the m³ points of
 // uniform_jacobian_stats's grid of every patch (m = uniform_points_per_direction, 0: 8 per element
 // + 1 as spline_quality), moves control points of fit's merged net (number_dofs: one unknown per
-// global dof, so every patch's copy of an interface control point gets the same value). It works
-// in rounds on the control points whose functions are nonzero within k elements (in the element
-// grid of the patch) of an element with a folded check point, as they are after the round before:
-// the interior ones for k = 1, 2, 4, then with the boundary ones too for k = 1, 2; a round with
-// the same unknowns as the one before is skipped, and the rest of the net stays bit for bit. A
-// fold is local and a fitted net is mostly valid, so the rounds solve small problems and what is
-// far from the folds keeps the least-squares fit. The boundary rounds are for folds that come with
-// the fitted boundary surface (at the Gauss points next to the sphere, where no interior control
-// point can lift them); only they change the boundary surface, near those folds, and each free
-// boundary control point P is tied to its fitted position P₀ by W |P - P₀|² / h², h = cbrt(V_fit /
-// elements), W = 100 V_ball / elements: moving it by h/10 costs about an undistorted element's
-// energy. In a round the free control points minimize
+// global dof, so every patch's copy of an interface control point gets the same value).
+//
+// Rounds. Each frees the control points whose functions are nonzero within k elements (in the
+// element grid of the patch) of an element with a folded check point, as they are when it starts:
+// the interior ones for k = 1 (for at most half the time), then the interior and boundary ones for
+// k = 1, 2, 4 (half the time left each, the last all of it); a round with the unknowns of the one
+// before is skipped, and the rest of the net stays bit for bit. A fold is local and a fitted net
+// is mostly valid, so the rounds solve small problems and what is far from the folds keeps the
+// least-squares fit. The boundary rounds are for the folds that come with the fitted boundary
+// surface (at the Gauss points next to the sphere, where no interior control point lifts them);
+// only they change the boundary surface, near those folds: each free boundary control point P is
+// tied to its fitted position P₀ by W |P - P₀|² / h², h = cbrt(V_fit / elements), W = 100 V_ball /
+// elements (moving it by h/10 costs about an undistorted element's energy), and the uniform check
+// points on the sphere in the round's elements join the energy (they are no longer held by the
+// Gauss points below them).
+//
+// Energy. In a round the free control points minimize
 //   E_ε = Σ_g w_g det J_ball(ξ_g) e_ε(J(ξ_g)) + Σ_{a ∈ A} w_a det J_ball(ξ_a) e_ε(J(ξ_a)) (+ the ties),
 //   e_ε(J) = (1-θ) tr(JᵀJ) / χ(D, ε)^{2/3} + θ (D² + 1) / χ(D, ε),  θ = 0.8,
 // J = J_fit J_ball⁻¹ c, c = cbrt(V_ball / V_fit), D = det J,
 // with ξ_g, w_g the (p+1)³ Gauss points of every element where a free function is nonzero (the
-// other terms are constant) and their weights, χ Garanzha et al.'s
-// regularized det (foldover_free.h) and V_ball, V_fit = Σ_g w_g det J the two volumes by that rule
-// (V_fit depends on the boundary only, so it stays fixed): D = (det J_fit / det J_ball) /
-// (V_fit / V_ball) is the local volume ratio of the fit over the ball layout relative to the mean,
-// dimensionless, 1 where volume is preserved up to that constant. A is an active set of check
-// points, each weighted like a mean Gauss point ξ_g of its element (w_a = its parameter volume /
-// (p+1)³): it starts as the check points with D <= 0.05 (and det J_ball > 0); both check grids
-// are evaluated after every L-BFGS solve (at most 100 iterations), and after a solve that leaves
-// every D of the energy > 0 their new points with D <= 0.05 join A. ε continuation as flipfix's
-// untangle, but from Garanzha et al.'s first ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²) (D_min over
-// the points of the energy), so a nearly valid fit is not smoothed away: after each solve that
-// leaves some D <= 0 in the energy Garanzha et al.'s rule (garanzha_eps), else ε = 0 (the barrier,
-// +∞ unless every D in the energy > 0; the first ε again when new folded points join A; A holds
-// check points of the energy's elements only, and starts afresh each round). A round ends three
-// solves after the first state with det J > 0 at every check point (they raise the smallest D; the
-// latest valid state is kept; then untangling ends), when at ε = 0 E decreases by less than 10⁻³
-// relatively and no new point joins A, after 10 solves without fewer folded check points than the
-// best state so far, or after 100 solves; the next round starts from that best state. Untangling
-// ends at time_limit_seconds (checked between and inside L-BFGS solves). So on success det J > 0 holds at exactly the points spline_quality samples with
-// the same n and m (up to rounding: det J is evaluated by sum factorization here), not necessarily
-// in between; with n = p + 1 the checked Gauss points are the energy's and never join A. A spline with det J > 0 at
+// other terms are constant) and their weights, χ Garanzha et al.'s regularized det
+// (foldover_free.h) and V_ball, V_fit = Σ_g w_g det J the two volumes by that rule for the fit as
+// given: D = (det J_fit / det J_ball) / (V_fit / V_ball) is the local volume ratio of the fit over
+// the ball layout relative to the mean, dimensionless, 1 where volume is preserved up to that
+// constant. A is an active set of check points of the round's elements, each weighted like a mean
+// Gauss point ξ_g of its element (w_a = its parameter volume / (p+1)³): it starts as the check
+// points with D <= 0.05 (and det J_ball > 0); both check grids are evaluated after every L-BFGS
+// solve (at most 100 iterations), and after a solve that leaves every D of the energy > 0 their
+// new points with D <= 0.05 join A.
+//
+// Continuation. ε as flipfix's untangle, but from Garanzha et al.'s first ε = sqrt(10⁻¹² + 0.04
+// min(D_min, 0)²) (D_min over the points of the energy), so a nearly valid fit is not smoothed
+// away: after each solve that leaves some D <= 0 in the energy Garanzha et al.'s rule
+// (garanzha_eps), else ε = 0 (the barrier, +∞ unless every D in the energy > 0; the first ε again
+// when new folded points join A). A round goes on with the last round's ε if that is smaller than
+// its first ε. A round ends three solves after the first state with det J > 0 at every check point
+// (they raise the smallest D; the latest valid state is kept; then untangling ends), when at ε = 0
+// E decreases by less than 10⁻³ relatively and no new point joins A, after 10 solves without
+// progress (fewer folded check points than ever, or fewer folded points of the energy than before
+// in the round: deep folds unfold through states with more shallow ones), after 100 solves, or at
+// its time. The next round starts from its latest state, unless the round's state with the fewest
+// folded check points had the larger smallest D. Untangling ends at time_limit_seconds (checked
+// between and inside L-BFGS solves).
+//
+// So on success det J > 0 holds at exactly the points spline_quality samples with the same n and m
+// (up to rounding: det J is evaluated by sum factorization here), not necessarily in between; with
+// n = p + 1 the checked Gauss points are the energy's and never join A. A spline with det J > 0 at
 // every check point is returned untouched; otherwise the state after a solve with the fewest check
 // points with det J <= 0 (the latest of equals) is written back if it has fewer than the input,
 // else fit is left unchanged. fit and ball: the same bases patch by patch (a fit and its ball
-// layout). Check points where det J_ball <= 0 (the single-patch layout's edges) never enter the
-// energy. Throws std::invalid_argument on mismatched multipatches or det J_ball <= 0 at a Gauss point.
+// layout; ball's boundary sides are the sphere). Check points where det J_ball <= 0 (the
+// single-patch layout's edges) never enter the energy. Throws std::invalid_argument on mismatched
+// multipatches or det J_ball <= 0 at a Gauss point.
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction = 0,
                                      int uniform_points_per_direction = 0, double time_limit_seconds = 60);
 
