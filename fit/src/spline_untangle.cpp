@@ -468,8 +468,8 @@ bool same_bases(const TensorVolume& a, const TensorVolume& b) {
 
 // The energy's Gauss points of fit (p + 1 per element direction) with their normalized ball
 // Jacobians, its check grids (n Gauss points per element direction, m uniform points per patch
-// direction; none active yet), and the unknowns: the interior global dofs in global order; x (3
-// unknowns) from their first copies.
+// direction; none active yet), its dofs, and the unknowns of the current round (choose_unknowns):
+// x, 3 per unknown, with the ties of the free boundary control points.
 struct UntangleSetup {
   std::vector<PatchPoints> points;
   int n = 0;          // the energy's Gauss points per element direction
