@@ -9,6 +9,9 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -176,6 +179,9 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   // stays within the control point budget (4x the uniform layout's) and iga-check's size limit.
   CubedSphereKnots knots = CubedSphereKnots::uniform(options.elements);
   std::vector<double> refined_max;  // the boundary max error (over the diagonal) before each refinement
+  // The refinement's last least-squares fit while it is on the final `ball` at cmd.smoothing:
+  // the first attempt below would fit exactly that again, so it takes this one.
+  std::optional<std::pair<Multipatch, FitStats>> last_fit;
   if (!cmd.knot_lines.empty()) {
     if (options.layout != BallLayout::seven) throw InputError(cmd.knot_lines, "--knot-lines needs --layout seven");
     knots = read_knot_lines(cmd.knot_lines);
@@ -188,8 +194,10 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   } else if (options.layout == BallLayout::seven && cmd.refine_above > 0) {
     const int budget = 4 * number_dofs(ball).count;
     for (int round = 0; round < cmd.refine_rounds; ++round) {
-      const Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options);
+      FitStats s;
+      Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
       const std::vector<BoundaryElementError> errors = boundary_element_errors(m, b.input, surface);
+      last_fit.emplace(std::move(m), s);
       double worst = 0;
       for (const BoundaryElementError& e : errors) worst = std::max(worst, e.max);
       if (worst <= cmd.refine_above * diagonal) break;
@@ -206,6 +214,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                 << " of the diagonal; knot spans per axis " << next.axes[0].size() - 1 << " " << next.axes[1].size() - 1
                 << " " << next.axes[2].size() - 1 << ", " << number_dofs(finer).count << " control points\n";
       knots = next, ball = std::move(finer);
+      last_fit.reset();
     }
   }
   FitStats stats;
@@ -229,7 +238,13 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     for (int attempt = 0; attempt < kAttempts; ++attempt) {
       options.smoothing = cmd.smoothing * std::pow(10.0, 0.5 * attempt);
       FitStats s;
-      Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
+      Multipatch m;
+      if (pass == 0 && attempt == 0 && last_fit) {
+        std::tie(m, s) = std::move(*last_fit);
+        last_fit.reset();
+      } else {
+        m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
+      }
       SplineQuality sq = spline_quality(m, ball, volume);
       tried.push_back(options.smoothing);
       const long fitted = sq.gauss.nonpositive + sq.uniform.nonpositive;
