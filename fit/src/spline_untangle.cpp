@@ -790,14 +790,16 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     int stalled_solves = 0;  // solves without progress
     long fewest_energy_bad = energy_bad;
     for (int solve = 0; solve < kMaxOuterIterations && seconds() < round_end; ++solve) {
-      ++r.outer_iterations;
       const double e_before = energy.evaluate(x.data(), eps, nullptr);
+      const double time_left = round_end - seconds();  // evaluating may have used it up
+      if (time_left <= 0) break;
+      ++r.outer_iterations;
       const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
       ceres::GradientProblemSolver::Options o;
       o.line_search_direction_type = ceres::LBFGS;
       o.use_approximate_eigenvalue_bfgs_scaling = true;
       o.max_num_iterations = kMaxLbfgsIterations;
-      o.max_solver_time_in_seconds = round_end - seconds();
+      o.max_solver_time_in_seconds = time_left;
       o.logging_type = ceres::SILENT;
       ceres::GradientProblemSolver::Summary summary;
       ceres::Solve(o, problem, x.data(), &summary);
