@@ -273,6 +273,27 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     }
   }
   knots = used;
+  // Quality: where the valid fit comes close to collapse (D <= kImproveBelow, D the volume ratio
+  // to the ball layout over the mean), the interior control points nearby minimize the barrier.
+  constexpr double kImproveBelow = 0.05, kImproveSeconds = 30;
+  nlohmann::json improve = nullptr;
+  if (folds == 0) {
+    const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
+                                                                 : ball_layout(options.layout, options.degree, options.elements);
+    const SplineImproveResult i = improve_spline(spline, layout, kImproveBelow, kImproveSeconds);
+    if (i.free_control_points > 0) {
+      if (i.improved) q = spline_quality(spline, layout, volume);
+      std::cerr << "[fit         ] quality: " << (i.improved ? "kept" : "not kept (the min scaled Jacobian would fall)")
+                << ": smallest volume ratio " << i.min_det_before << " -> " << i.min_det_after << ", min scaled Jacobian "
+                << i.min_scaled_before << " -> " << i.min_scaled_after << ", " << i.free_control_points
+                << " free control points, " << i.solves << " solves, " << i.seconds << " s\n";
+      improve = {{"kept", i.improved},
+                 {"min_volume_ratio_before", i.min_det_before}, {"min_volume_ratio_after", i.min_det_after},
+                 {"min_scaled_jacobian_before", i.min_scaled_before}, {"min_scaled_jacobian_tried", i.min_scaled_after},
+                 {"free_control_points", i.free_control_points}, {"active_points", i.active_points},
+                 {"solves", i.solves}, {"seconds", i.seconds}};
+    }
+  }
   const BoundaryError e = spline_boundary_error(spline, b.input, surface);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -309,6 +330,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                         {"point", {e.max_point.x(), e.max_point.y(), e.max_point.z()}}}},
                       {"volume_error_rel", q.volume_error_rel},
                       {"untangle", untangle},
+                      {"improve", improve},
                       {"seconds", seconds}};
   char line[256];
   std::snprintf(line, sizeof line,

@@ -2,7 +2,8 @@
 // untangle_spline: the analytic gradient of its energy against finite differences, a folded
 // seven-patch ball made valid with its boundary and interfaces kept, a fold that only the uniform
 // sample sees repaired on both samples, a deep fold repaired locally, a fold of the boundary
-// surface repaired by moving boundary control points near it, a valid one left untouched.
+// surface repaired by moving boundary control points near it, a valid one left untouched;
+// improve_spline raising a nearly collapsed spot and leaving folded and good splines alone.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -206,6 +207,47 @@ TEST(SplineUntangle, LeavesAValidSplineUntouched) {
   EXPECT_EQ(r.lbfgs_iterations, 0);
   EXPECT_NEAR(r.min_det_before, 1, 0.5);  // D is relative: about 1 on the exact ball
   expect_same_controls(fit, ball);
+}
+
+// improve_spline: an inner-cube control point of the 8-element ball pushed 3.3 spacings along u,
+// so the elements there nearly collapse (still valid, smallest D 0.026; the exact ball's is 0.7).
+// The interior control points near them restore the volume; the shells keep every control point.
+Multipatch nearly_collapsed_ball(double t) {
+  Multipatch fit = cubed_sphere_ball(3, 8);
+  TensorVolume& cube = fit.patches[0];
+  const Eigen::RowVector3d step = cube.control.row(cube.index(6, 5, 5)) - cube.control.row(cube.index(5, 5, 5));
+  cube.control.row(cube.index(5, 5, 5)) += t * step;
+  return fit;
+}
+
+TEST(SplineImprove, RaisesTheSmallestVolumeRatioLocally) {
+  const Multipatch ball = cubed_sphere_ball(3, 8);
+  Multipatch fit = nearly_collapsed_ball(3.3);
+  const Multipatch before = fit;
+  const SplineImproveResult r = improve_spline(fit, ball);
+  ASSERT_GT(r.min_det_before, 0);
+  ASSERT_LT(r.min_det_before, 0.05);
+  EXPECT_TRUE(r.improved);
+  EXPECT_GT(r.min_det_after, 0.5);
+  EXPECT_GE(r.min_scaled_after, r.min_scaled_before);
+  EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  for (size_t p = 1; p < fit.patches.size(); ++p) EXPECT_TRUE(fit.patches[p].control == before.patches[p].control) << "patch " << p;
+  EXPECT_FALSE(fit.patches[0].control == before.patches[0].control);
+}
+
+// A fit with a fold is untangle_spline's, one far from collapse needs nothing: both untouched.
+TEST(SplineImprove, LeavesFoldedAndGoodSplinesUntouched) {
+  const Multipatch ball = cubed_sphere_ball(3, 3);
+  Multipatch folded = folded_ball();
+  const Multipatch folded_before = folded;
+  EXPECT_FALSE(improve_spline(folded, ball).improved);
+  expect_same_controls(folded, folded_before);
+  Multipatch good = ball;
+  const SplineImproveResult r = improve_spline(good, ball);
+  EXPECT_FALSE(r.improved);
+  EXPECT_EQ(r.free_control_points, 0);
+  expect_same_controls(good, ball);
 }
 
 }  // namespace

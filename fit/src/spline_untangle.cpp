@@ -21,6 +21,7 @@
 #include "ballmap/fit/gauss_legendre.h"
 #include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/multipatch_dofs.h"
+#include "ballmap/fit/spline_quality.h"
 
 namespace ballmap {
 
@@ -580,10 +581,10 @@ void choose_unknowns(UntangleSetup& s, const Multipatch& fit, const Multipatch& 
 }
 
 // The global dofs whose functions are nonzero on an element within `rings` elements (in its
-// patch's element grid) of an element holding a check point with det J_fit <= 0 (det: update_check_dets
-// of both grids) where det J_ball > 0.
-std::vector<char> near_folds(const UntangleSetup& s, const Multipatch& work,
-                             const std::array<std::vector<std::vector<double>>, 2>& det, int rings) {
+// patch's element grid) of an element holding a check point with D <= level (level 0: det J_fit
+// <= 0; det: update_check_dets of both grids) where det J_ball > 0.
+std::vector<char> near_low(const UntangleSetup& s, const Multipatch& work,
+                           const std::array<std::vector<std::vector<double>>, 2>& det, int rings, double level) {
   std::vector<char> movable(s.dofs.count, 0);
   for (size_t p = 0; p < s.points.size(); ++p) {
     const PatchPoints& P = s.points[p];
@@ -591,7 +592,8 @@ std::vector<char> near_folds(const UntangleSetup& s, const Multipatch& work,
     std::vector<char> folded(P.in_energy.size(), 0);
     for (int grid = 0; grid < 2; ++grid)
       for (size_t q = 0; q < det[grid][p].size(); ++q)
-        if (det[grid][p][q] <= 0 && P.checks[grid].ball_det[q] > 0) folded[element_of(P, P.checks[grid], static_cast<int>(q))] = 1;
+        if (const double b = P.checks[grid].ball_det[q]; b > 0 && det[grid][p][q] * s.cube <= level * b)
+          folded[element_of(P, P.checks[grid], static_cast<int>(q))] = 1;
     const int ne0 = P.elements[0], ne1 = P.elements[1], ne2 = P.elements[2];
     for (int ek = 0; ek < ne2; ++ek)
       for (int ej = 0; ej < ne1; ++ej)
@@ -641,15 +643,16 @@ std::pair<long, double> check_stats(const UntangleSetup& s, int grid, const std:
 }
 
 // Puts into the energy the points of check grid `grid` (det: update_check_dets) not in it yet where
-// det J_ball > 0 and D <= kActiveBelow, on the elements of the energy; returns how many.
-long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std::vector<std::vector<double>>& det) {
+// det J_ball > 0 and D <= level, on the elements of the energy; returns how many.
+long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std::vector<std::vector<double>>& det,
+                  double level = kActiveBelow) {
   long added = 0;
   for (size_t p = 0; p < det.size(); ++p) {
     const PatchPoints& P = s.points[p];
     const CheckGrid& G = P.checks[grid];
     if (!G.may_activate) continue;
     for (size_t q = 0; q < det[p].size(); ++q)
-      if (G.ball_det[q] > 0 && !G.is_active[q] && det[p][q] * s.cube / G.ball_det[q] <= kActiveBelow &&
+      if (G.ball_det[q] > 0 && !G.is_active[q] && det[p][q] * s.cube <= level * G.ball_det[q] &&
           P.in_energy[element_of(P, G, static_cast<int>(q))]) {
         activate(s, ball, static_cast<int>(p), grid, static_cast<int>(q));
         ++added;
@@ -677,6 +680,15 @@ void activate_boundary_sides(UntangleSetup& s, const Multipatch& ball) {
         if (G.ball_det[q] > 0 && !G.is_active[q] && P.in_energy[element_of(P, G, q)]) activate(s, ball, b.patch, 1, q);
       }
   }
+}
+
+// det J_fit on both check grids at x (update_check_dets), their folded points and smallest D.
+void measure_checks(const UntangleSetup& s, const SplineEnergy& energy, const double* x,
+                    std::array<std::vector<std::vector<double>>, 2>& det, long& gauss_bad, double& gauss_min,
+                    long& uniform_bad, double& uniform_min) {
+  for (int grid = 0; grid < 2; ++grid) energy.update_check_dets(x, grid, det[grid]);
+  std::tie(gauss_bad, gauss_min) = check_stats(s, 0, det[0]);
+  std::tie(uniform_bad, uniform_min) = check_stats(s, 1, det[1]);
 }
 
 }  // namespace
@@ -712,9 +724,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   std::array<std::vector<std::vector<double>>, 2> det;
   const auto measure = [&](const SplineEnergy& energy, long& gauss_bad, double& gauss_min, long& uniform_bad,
                            double& uniform_min) {
-    for (int grid = 0; grid < 2; ++grid) energy.update_check_dets(x.data(), grid, det[grid]);
-    std::tie(gauss_bad, gauss_min) = check_stats(setup, 0, det[0]);
-    std::tie(uniform_bad, uniform_min) = check_stats(setup, 1, det[1]);
+    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
   };
   choose_unknowns(setup, fit, work, std::vector<char>(setup.dofs.count, 1), false);
   const int interior = setup.unknowns;
@@ -764,7 +774,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     const double round_end = &round == &kRounds[std::size(kRounds) - 1]
                                  ? time_limit_seconds
                                  : seconds() + 0.5 * (time_limit_seconds - seconds());
-    std::vector<char> movable = near_folds(setup, work, det, round.rings);
+    std::vector<char> movable = near_low(setup, work, det, round.rings, 0);
     for (int g = 0; g < setup.dofs.count; ++g) movable[g] = movable[g] && (round.boundary || !setup.dofs.on_boundary[g]);
     if (movable == last_unknowns) continue;
     last_unknowns = movable;
@@ -866,6 +876,88 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
           r.boundary_max_move = std::max(r.boundary_max_move, move);
         }
     fit = std::move(work);
+  }
+  r.seconds = seconds();
+  return r;
+}
+
+SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double below, double time_limit_seconds) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  UntangleSetup setup = untangle_setup(fit, ball, 0, 0);
+  const std::vector<PatchPoints>& points = setup.points;
+  std::vector<double>& x = setup.x;
+  SplineImproveResult r;
+  std::array<std::vector<std::vector<double>>, 2> det;
+  long gauss_bad = 0, uniform_bad = 0;
+  double gauss_min = 0, uniform_min = 0;
+  choose_unknowns(setup, fit, fit, std::vector<char>(setup.dofs.count, 1), false);
+  measure_checks(setup, SplineEnergy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight), x.data(), det,
+                 gauss_bad, gauss_min, uniform_bad, uniform_min);
+  r.min_det_before = r.min_det_after = std::min(gauss_min, uniform_min);
+  if (gauss_bad + uniform_bad > 0 || !(r.min_det_before <= below)) {
+    r.seconds = seconds();
+    return r;
+  }
+  const SplineQuality q = spline_quality(fit, ball, 1);
+  r.min_scaled_before = r.min_scaled_after = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
+  // The interior control points near the low points, every low point of their elements in the
+  // energy, the barrier (ε = 0) minimized from the valid fit.
+  std::vector<char> movable = near_low(setup, fit, det, 1, below);
+  choose_unknowns(setup, fit, fit, movable, false);
+  r.free_control_points = setup.unknowns;
+  if (setup.unknowns == 0) {
+    r.seconds = seconds();
+    return r;
+  }
+  const SplineEnergy energy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
+  const auto activate_all = [&](double level) {
+    return activate_low(setup, ball, 0, det[0], level) + activate_low(setup, ball, 1, det[1], level);
+  };
+  activate_all(below);
+  std::vector<double> valid = x;  // the latest state with det J > 0 at every check point
+  double valid_min = r.min_det_before;
+  while (seconds() < time_limit_seconds) {
+    const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
+    const double time_left = time_limit_seconds - seconds();
+    if (time_left <= 0) break;
+    const ceres::GradientProblem problem(new CeresSplineEnergy(energy, kBarrierEps));
+    ceres::GradientProblemSolver::Options o;
+    o.line_search_direction_type = ceres::LBFGS;
+    o.use_approximate_eigenvalue_bfgs_scaling = true;
+    o.max_num_iterations = kMaxLbfgsIterations;
+    o.max_solver_time_in_seconds = time_left;
+    o.logging_type = ceres::SILENT;
+    ceres::GradientProblemSolver::Summary summary;
+    ceres::Solve(o, problem, x.data(), &summary);
+    ++r.solves;
+    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+    if (gauss_bad + uniform_bad > 0) {
+      // A check point outside the energy folded between its points: it joins, and the solve is undone.
+      const long added = activate_all(0);
+      x = valid;
+      measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      if (added == 0) break;
+      continue;
+    }
+    valid = x, valid_min = std::min(gauss_min, uniform_min);
+    const double e_after = energy.evaluate(x.data(), kBarrierEps, nullptr);
+    if (activate_all(below) == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
+  }
+  for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
+  if (valid_min > r.min_det_before) {
+    Multipatch improved = fit;
+    for (size_t p = 0; p < improved.patches.size(); ++p)
+      for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
+        if (points[p].free[a] >= 0)
+          for (int d = 0; d < 3; ++d) improved.patches[p].control(a, d) = valid[3 * points[p].free[a] + d];
+    const SplineQuality q = spline_quality(improved, ball, 1);
+    r.min_scaled_after = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
+    if (r.min_scaled_after >= r.min_scaled_before) {
+      fit = std::move(improved);
+      r.min_det_after = valid_min;
+      r.improved = true;
+    }
   }
   r.seconds = seconds();
   return r;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Untangling a fitted spline volume: Garanzha et al.'s foldover-free energy over its Gauss points
 // and the folded part of spline_quality's samples (an active set), minimized by L-BFGS (Ceres) in
-// the control points near the folds (growing neighbourhoods; the boundary ones, anchored, last).
+// the control points near the folds (growing neighbourhoods; the boundary ones, anchored, last);
+// then the same energy's barrier raises a valid fit where it comes close to collapse.
 #pragma once
 
 #include <Eigen/Core>
@@ -89,6 +90,32 @@ struct SplineUntangleResult {
 // multipatches or det J_ball <= 0 at a Gauss point.
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction = 0,
                                      int uniform_points_per_direction = 0, double time_limit_seconds = 60);
+
+// Quality improvement of a valid fit (det J > 0 at every check point of untangle_spline's
+// defaults): the interior control points whose functions are nonzero within one element of a
+// check point with D <= below minimize untangle_spline's E_0 (ε = 0: the barrier, the energy
+// +∞ where some D <= 0) over the Gauss points of their elements and an active set of the check
+// points there with D <= below, by L-BFGS solves (at most 100 iterations each). After each solve
+// both check grids are evaluated: a check point folded outside the energy joins it and the solve
+// is undone; new points with D <= below join it. It ends when a solve lowers E_0 by less than
+// 10⁻³ relatively and no point joins, when a fold would need no new point, or at
+// time_limit_seconds. The latest valid state is written back if its smallest D over the check
+// points is larger than the fit's and its smallest scaled Jacobian (spline_quality's) is not
+// smaller; the boundary and every other control point stay bit for bit. E_0 is smallest where J
+// is a similarity of volume ratio 1 relative to the ball layout, so it raises the smallest D where
+// the fit was close to collapse (and the scaled Jacobian there, mostly). A fit with det J <= 0
+// somewhere, or with every D > below, is left untouched.
+struct SplineImproveResult {
+  bool improved = false;
+  double min_det_before = 0, min_det_after = 0;        // smallest D over both check grids
+  double min_scaled_before = 0, min_scaled_after = 0;  // smallest scaled Jacobian (after: of the state tried)
+  int free_control_points = 0;
+  long active_points = 0;  // check points in the energy at the end
+  int solves = 0;
+  double seconds = 0;
+};
+SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double below = 0.05,
+                                   double time_limit_seconds = 30);
 
 // E_ε of untangle_spline at fit's control points with A = every point of the m³ uniform grid where
 // det J_ball > 0 (m = uniform_points_per_direction >= 2; 0: A empty, the Gauss points only) and,
