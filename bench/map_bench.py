@@ -113,7 +113,7 @@ md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction,
        " elements farther than 1.5 % of the diagonal from the surface) and iga-check (3 levels: rates"
        " level 0→1, 1→2). Done when: det J > 0 at every sampled point, boundary rms ≤ 0.5 % and max ≤ 2 % of the"
        " diagonal, and the last L2 / H1 rates ≥ p + 1 − 0.15 / p − 0.15.", "",
-       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J | det J ≤ 0 points | iga L2 rates | iga H1 rates | iga s | done when |",
+       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J (before the quality pass) | det J ≤ 0 points | iga L2 rates | iga H1 rates | iga s | done when |",
        "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
 
@@ -140,9 +140,10 @@ for r in rows:
     f, g = r["fit"], r.get("iga_check", {})
     l2 = ", ".join("%.2f" % x for x in g.get("l2_rates", [])) or "–"
     h1 = ", ".join("%.2f" % x for x in g.get("h1_rates", [])) or "–"
-    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f | %d | %s | %s | %.0f | %s |" % (
+    before = (f.get("improve") or {}).get("min_scaled_jacobian_before", f["min_scaled_jacobian"])
+    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f (%.3f) | %d | %s | %s | %.0f | %s |" % (
         r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
-        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], f["nonpositive_jacobian_points"], l2, h1,
+        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], before, f["nonpositive_jacobian_points"], l2, h1,
         g.get("seconds", 0), done_when(f, g)))
 md += ["", "Fitting the harmonic map vs the OMT map (same layout and control points).", "",
        "| model | boundary rms harmonic / OMT | boundary max harmonic / OMT | volume error harmonic / OMT | min scaled J harmonic / OMT | det J ≤ 0 points harmonic / OMT |",
