@@ -461,6 +461,21 @@ class CeresSplineEnergy final : public ceres::FirstOrderFunction {
   double eps_;
 };
 
+// One L-BFGS solve of E_ε from x (at most kMaxLbfgsIterations iterations and `seconds`); returns
+// its iterations.
+int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, double seconds) {
+  const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
+  ceres::GradientProblemSolver::Options o;
+  o.line_search_direction_type = ceres::LBFGS;
+  o.use_approximate_eigenvalue_bfgs_scaling = true;
+  o.max_num_iterations = kMaxLbfgsIterations;
+  o.max_solver_time_in_seconds = seconds;
+  o.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(o, problem, x, &summary);
+  return static_cast<int>(summary.iterations.size());
+}
+
 bool same_bases(const TensorVolume& a, const TensorVolume& b) {
   for (int d = 0; d < 3; ++d)
     if (a.bases[d].degree() != b.bases[d].degree() || a.bases[d].knots() != b.bases[d].knots()) return false;
@@ -804,16 +819,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       const double time_left = round_end - seconds();  // evaluating may have used it up
       if (time_left <= 0) break;
       ++r.outer_iterations;
-      const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
-      ceres::GradientProblemSolver::Options o;
-      o.line_search_direction_type = ceres::LBFGS;
-      o.use_approximate_eigenvalue_bfgs_scaling = true;
-      o.max_num_iterations = kMaxLbfgsIterations;
-      o.max_solver_time_in_seconds = time_left;
-      o.logging_type = ceres::SILENT;
-      ceres::GradientProblemSolver::Summary summary;
-      ceres::Solve(o, problem, x.data(), &summary);
-      r.lbfgs_iterations += static_cast<int>(summary.iterations.size());
+      r.lbfgs_iterations += lbfgs_solve(energy, eps, x.data(), time_left);
       const double e_after = energy.evaluate(x.data(), eps, nullptr);
       std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
       const bool barrier = eps <= kBarrierEps;
@@ -921,15 +927,7 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
     const double time_left = time_limit_seconds - seconds();
     if (time_left <= 0) break;
-    const ceres::GradientProblem problem(new CeresSplineEnergy(energy, kBarrierEps));
-    ceres::GradientProblemSolver::Options o;
-    o.line_search_direction_type = ceres::LBFGS;
-    o.use_approximate_eigenvalue_bfgs_scaling = true;
-    o.max_num_iterations = kMaxLbfgsIterations;
-    o.max_solver_time_in_seconds = time_left;
-    o.logging_type = ceres::SILENT;
-    ceres::GradientProblemSolver::Summary summary;
-    ceres::Solve(o, problem, x.data(), &summary);
+    lbfgs_solve(energy, kBarrierEps, x.data(), time_left);
     ++r.solves;
     measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
     if (gauss_bad + uniform_bad > 0) {
