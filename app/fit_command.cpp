@@ -280,9 +280,8 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   if (folds == 0) {
     const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
                                                                  : ball_layout(options.layout, options.degree, options.elements);
-    const SplineImproveResult i = improve_spline(spline, layout, kImproveBelow, kImproveSeconds);
+    const SplineImproveResult i = improve_spline(spline, layout, volume, q, kImproveBelow, kImproveSeconds);
     if (i.free_control_points > 0) {
-      if (i.improved) q = spline_quality(spline, layout, volume);
       std::cerr << "[fit         ] quality: " << (i.improved ? "kept" : "not kept (the min scaled Jacobian would fall)")
                 << ": smallest volume ratio " << i.min_det_before << " -> " << i.min_det_after << ", min scaled Jacobian "
                 << i.min_scaled_before << " -> " << i.min_scaled_after << ", " << i.free_control_points

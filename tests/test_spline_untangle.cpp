@@ -12,6 +12,7 @@
 #include "ballmap/fit/cubed_sphere.h"
 #include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/multipatch_dofs.h"
+#include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"
 
 namespace ballmap {
@@ -224,7 +225,8 @@ TEST(SplineImprove, RaisesTheSmallestVolumeRatioLocally) {
   const Multipatch ball = cubed_sphere_ball(3, 8);
   Multipatch fit = nearly_collapsed_ball(3.3);
   const Multipatch before = fit;
-  const SplineImproveResult r = improve_spline(fit, ball);
+  SplineQuality quality = spline_quality(fit, ball, 1);
+  const SplineImproveResult r = improve_spline(fit, ball, 1, quality);
   ASSERT_GT(r.min_det_before, 0);
   ASSERT_LT(r.min_det_before, 0.05);
   EXPECT_TRUE(r.improved);
@@ -232,6 +234,7 @@ TEST(SplineImprove, RaisesTheSmallestVolumeRatioLocally) {
   EXPECT_GE(r.min_scaled_after, r.min_scaled_before);
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
   EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  EXPECT_EQ(quality.gauss.min_scaled, spline_quality(fit, ball, 1).gauss.min_scaled);  // the returned state's
   for (size_t p = 1; p < fit.patches.size(); ++p) EXPECT_TRUE(fit.patches[p].control == before.patches[p].control) << "patch " << p;
   EXPECT_FALSE(fit.patches[0].control == before.patches[0].control);
 }
@@ -241,10 +244,12 @@ TEST(SplineImprove, LeavesFoldedAndGoodSplinesUntouched) {
   const Multipatch ball = cubed_sphere_ball(3, 3);
   Multipatch folded = folded_ball();
   const Multipatch folded_before = folded;
-  EXPECT_FALSE(improve_spline(folded, ball).improved);
+  SplineQuality folded_quality = spline_quality(folded, ball, 1);
+  EXPECT_FALSE(improve_spline(folded, ball, 1, folded_quality).improved);
   expect_same_controls(folded, folded_before);
   Multipatch good = ball;
-  const SplineImproveResult r = improve_spline(good, ball);
+  SplineQuality good_quality = spline_quality(good, ball, 1);
+  const SplineImproveResult r = improve_spline(good, ball, 1, good_quality);
   EXPECT_FALSE(r.improved);
   EXPECT_EQ(r.free_control_points, 0);
   expect_same_controls(good, ball);

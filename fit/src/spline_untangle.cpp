@@ -676,6 +676,21 @@ long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std:
   return added;
 }
 
+// activate_low on both check grids (det: update_check_dets of each); returns how many joined.
+long activate_low(UntangleSetup& s, const Multipatch& ball, const std::array<std::vector<std::vector<double>>, 2>& det,
+                  double level) {
+  return activate_low(s, ball, 0, det[0], level) + activate_low(s, ball, 1, det[1], level);
+}
+
+// net with its control points that are unknowns of points (PatchPoints::free) at x.
+Multipatch with_unknowns(Multipatch net, const std::vector<PatchPoints>& points, const std::vector<double>& x) {
+  for (size_t p = 0; p < points.size(); ++p)
+    for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
+      if (points[p].free[a] >= 0)
+        for (int d = 0; d < 3; ++d) net.patches[p].control(a, d) = x[3 * points[p].free[a] + d];
+  return net;
+}
+
 // Puts into the energy every point of the uniform check grid on a boundary side of ball (the
 // sphere) on the elements of the energy, where det J_ball > 0: when boundary control points move,
 // det J there is no longer tied to the Gauss points below it.
@@ -727,7 +742,6 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, uniform_points_per_direction);
   const std::vector<PatchPoints>& points = setup.points;
-  const int n_patches = static_cast<int>(points.size());
   std::vector<double>& x = setup.x;
   SplineUntangleResult r;
   for (const PatchPoints& P : points) {
@@ -771,14 +785,6 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   std::vector<char> last_unknowns;  // global dofs: unknown in the last round
   long best_bad = bad_before;
   Multipatch best_net = fit;  // the state with the fewest folded check points (the latest of equals)
-  // net with the unknowns at x (the current round's).
-  const auto with_unknowns = [&](Multipatch net) {
-    for (int p = 0; p < n_patches; ++p)
-      for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
-        if (points[p].free[a] >= 0)
-          for (int d = 0; d < 3; ++d) net.patches[p].control(a, d) = x[3 * points[p].free[a] + d];
-    return net;
-  };
   // Garanzha et al.'s first ε: a fifth of the deepest fold's D, so a nearly valid fit starts close
   // to the barrier instead of being smoothed away.
   const auto first_eps = [](double d_min) { return std::sqrt(1e-12 + 0.04 * std::pow(std::min(d_min, 0.0), 2)); };
@@ -797,8 +803,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     choose_unknowns(setup, fit, work, movable, round.boundary);
     const SplineEnergy energy(work, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
     r.free_control_points = setup.unknowns;
-    const auto activate_all_low = [&] { return activate_low(setup, ball, 0, det[0]) + activate_low(setup, ball, 1, det[1]); };
-    activate_all_low();
+    activate_low(setup, ball, det, kActiveBelow);
     if (round.boundary) activate_boundary_sides(setup, ball);
     // The round's state with the fewest folded check points (at first the state it starts from) and
     // the smallest D over the check points there and at the latest state.
@@ -836,7 +841,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       if (gauss_bad + uniform_bad <= best_bad) {
         if (gauss_bad + uniform_bad < best_bad) stalled_solves = 0;
         best_bad = gauss_bad + uniform_bad;
-        best_net = with_unknowns(work);
+        best_net = with_unknowns(work, points, x);
         r.nonpositive_after = gauss_bad, r.min_det_after = gauss_min;
         r.uniform_nonpositive_after = uniform_bad, r.min_uniform_det_after = uniform_min;
       }
@@ -846,7 +851,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       if (best_bad > 0 && stalled_solves >= kStallSolves) break;
       // The active set grows from states with every D of the energy > 0 only (during the continuation
       // the check grids fold and unfold with it); new folded points need a fresh ε.
-      if (energy_bad == 0 && activate_all_low() > 0) {
+      if (energy_bad == 0 && activate_low(setup, ball, det, kActiveBelow) > 0) {
         ++r.active_set_updates;
         std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
         eps = energy_bad == 0 ? kBarrierEps : first_eps(energy_min);
@@ -867,7 +872,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       double gauss_min = 0, uniform_min = 0;
       measure(energy, gauss_bad, gauss_min, uniform_bad, uniform_min);
     }
-    work = with_unknowns(work);
+    work = with_unknowns(work, points, x);
   }
   r.success = best_bad == 0;
   if (best_bad < bad_before) {
@@ -887,7 +892,8 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   return r;
 }
 
-SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double below, double time_limit_seconds) {
+SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
+                                   double below, double time_limit_seconds) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, 0, 0);
@@ -905,8 +911,7 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     r.seconds = seconds();
     return r;
   }
-  const SplineQuality q = spline_quality(fit, ball, 1);
-  r.min_scaled_before = r.min_scaled_after = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
+  r.min_scaled_before = r.min_scaled_after = std::min(quality.gauss.min_scaled, quality.uniform.min_scaled);
   // The interior control points near the low points, every low point of their elements in the
   // energy, the barrier (ε = 0) minimized from the valid fit.
   std::vector<char> movable = near_low(setup, fit, det, 1, below);
@@ -917,10 +922,7 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     return r;
   }
   const SplineEnergy energy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
-  const auto activate_all = [&](double level) {
-    return activate_low(setup, ball, 0, det[0], level) + activate_low(setup, ball, 1, det[1], level);
-  };
-  activate_all(below);
+  activate_low(setup, ball, det, below);
   std::vector<double> valid = x;  // the latest state with det J > 0 at every check point
   double valid_min = r.min_det_before;
   while (seconds() < time_limit_seconds) {
@@ -932,7 +934,7 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
     if (gauss_bad + uniform_bad > 0) {
       // A check point outside the energy folded between its points: it joins, and the solve is undone.
-      const long added = activate_all(0);
+      const long added = activate_low(setup, ball, det, 0);
       x = valid;
       measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
       if (added == 0) break;
@@ -940,19 +942,16 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     }
     valid = x, valid_min = std::min(gauss_min, uniform_min);
     const double e_after = energy.evaluate(x.data(), kBarrierEps, nullptr);
-    if (activate_all(below) == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
+    if (activate_low(setup, ball, det, below) == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
   }
   for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
   if (valid_min > r.min_det_before) {
-    Multipatch improved = fit;
-    for (size_t p = 0; p < improved.patches.size(); ++p)
-      for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
-        if (points[p].free[a] >= 0)
-          for (int d = 0; d < 3; ++d) improved.patches[p].control(a, d) = valid[3 * points[p].free[a] + d];
-    const SplineQuality q = spline_quality(improved, ball, 1);
+    Multipatch improved = with_unknowns(fit, points, valid);
+    SplineQuality q = spline_quality(improved, ball, reference_volume);
     r.min_scaled_after = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
     if (r.min_scaled_after >= r.min_scaled_before) {
       fit = std::move(improved);
+      quality = std::move(q);
       r.min_det_after = valid_min;
       r.improved = true;
     }

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "ballmap/fit/multipatch.h"
+#include "ballmap/fit/spline_quality.h"
 
 namespace ballmap {
 
@@ -114,8 +115,10 @@ struct SplineImproveResult {
   int solves = 0;
   double seconds = 0;
 };
-SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double below = 0.05,
-                                   double time_limit_seconds = 30);
+// quality: spline_quality(fit, ball, reference_volume) on entry; replaced by the written-back
+// state's when the fit changes.
+SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
+                                   double below = 0.05, double time_limit_seconds = 30);
 
 // E_ε of untangle_spline at fit's control points with A = every point of the m³ uniform grid where
 // det J_ball > 0 (m = uniform_points_per_direction >= 2; 0: A empty, the Gauss points only) and,
