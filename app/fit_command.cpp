@@ -164,10 +164,9 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   // Fit at the requested smoothing; where det J <= 0 at some Gauss or uniform point of
   // spline_quality, untangle the control points near the folds (the interior ones first, then
   // the boundary ones near folds that come with the fitted boundary surface, anchored; at most
-  // kUntangleSeconds; the boundary error is measured after). Only if that leaves folds, refit
+  // kUntangleWork point evaluations; the boundary error is measured after). Only if that leaves folds, refit
   // with a √10x stronger curvature penalty (up to 100x) and untangle again; keep the first attempt
   // with the fewest such points.
-  constexpr double kUntangleSeconds = 120;
   constexpr int kAttempts = 5;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
   Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
@@ -252,18 +251,18 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       nlohmann::json u_json = nullptr;
       if (fitted > 0) {
         std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
-        const SplineUntangleResult u = untangle_spline(m, ball, 0, 0, kUntangleSeconds);
+        const SplineUntangleResult u = untangle_spline(m, ball);
         sq = spline_quality(m, ball, volume);
         after = sq.gauss.nonpositive + sq.uniform.nonpositive;
         std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
                   << " active-set updates, " << u.rounds << " rounds (last: " << u.free_control_points << " free control points, " << u.active_points << " check points in the energy), "
-                  << u.boundary_moved << " boundary control points moved (at most " << u.boundary_max_move / diagonal << " of the diagonal), " << u.seconds << " s\n";
+                  << u.boundary_moved << " boundary control points moved (at most " << u.boundary_max_move / diagonal << " of the diagonal), " << u.work << " point evaluations, " << u.seconds << " s\n";
         u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", after},
                   {"success", u.success},         {"active_set_updates", u.active_set_updates},
                   {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
                   {"rounds", u.rounds},           {"free_control_points", u.free_control_points},
                   {"boundary_control_points_moved", u.boundary_moved}, {"boundary_max_move_rel", u.boundary_max_move / diagonal},
-                  {"seconds", u.seconds}};
+                  {"work", u.work}, {"seconds", u.seconds}};
       }
       if (first || after < folds) {
         spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
@@ -275,22 +274,22 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   knots = used;
   // Quality: where the valid fit comes close to collapse (D <= kImproveBelow, D the volume ratio
   // to the ball layout over the mean), the interior control points nearby minimize the barrier.
-  constexpr double kImproveBelow = 0.05, kImproveSeconds = 30;
+  constexpr double kImproveBelow = 0.05;
   nlohmann::json improve = nullptr;
   if (folds == 0) {
     const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
                                                                  : ball_layout(options.layout, options.degree, options.elements);
-    const SplineImproveResult i = improve_spline(spline, layout, volume, q, kImproveBelow, kImproveSeconds);
+    const SplineImproveResult i = improve_spline(spline, layout, volume, q, kImproveBelow);
     if (i.free_control_points > 0) {
       std::cerr << "[fit         ] quality: " << (i.improved ? "kept" : "not kept (the min scaled Jacobian would fall)")
                 << ": smallest volume ratio " << i.min_det_before << " -> " << i.min_det_after << ", min scaled Jacobian "
                 << i.min_scaled_before << " -> " << i.min_scaled_after << ", " << i.free_control_points
-                << " free control points, " << i.solves << " solves, " << i.seconds << " s\n";
+                << " free control points, " << i.solves << " solves, " << i.work << " point evaluations, " << i.seconds << " s\n";
       improve = {{"kept", i.improved},
                  {"min_volume_ratio_before", i.min_det_before}, {"min_volume_ratio_after", i.min_det_after},
                  {"min_scaled_jacobian_before", i.min_scaled_before}, {"min_scaled_jacobian_tried", i.min_scaled_after},
                  {"free_control_points", i.free_control_points}, {"active_points", i.active_points},
-                 {"solves", i.solves}, {"seconds", i.seconds}};
+                 {"solves", i.solves}, {"work", i.work}, {"seconds", i.seconds}};
     }
   }
   const BoundaryError e = spline_boundary_error(spline, b.input, surface);

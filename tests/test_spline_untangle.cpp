@@ -179,7 +179,7 @@ TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
   shell.control.row(shell.index(5, 5, n - 1)) += push;
   const Multipatch before = fit;
   ASSERT_GT(uniform_jacobian_stats(fit, 65).nonpositive, 0);
-  const SplineUntangleResult r = untangle_spline(fit, ball, 0, 0, 120);
+  const SplineUntangleResult r = untangle_spline(fit, ball);
   EXPECT_TRUE(r.success);
   EXPECT_GE(r.rounds, 2);  // the interior round alone cannot
   EXPECT_GT(r.boundary_moved, 0);
@@ -195,6 +195,33 @@ TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
         EXPECT_TRUE(fit.patches[p].control.row(a) == before.patches[p].control.row(a)) << "patch " << p << " point " << a;
       }
   }
+}
+
+// Work, not time, bounds the untangling: two runs with the same limit (a quarter of the work the
+// boundary fold above takes without one) give the same control points bit for bit, and a limit
+// that the first measurement of the check grids uses up leaves the fold as it is.
+TEST(SplineUntangle, StopsAtItsWorkLimitTheSameWayEveryTime) {
+  const Multipatch ball = cubed_sphere_ball(3, 8);
+  Multipatch fit = ball;
+  TensorVolume& shell = fit.patches[1];
+  const int n = shell.count(2);
+  shell.control.row(shell.index(5, 5, n - 1)) +=
+      3.0 * (shell.control.row(shell.index(6, 5, n - 1)) - shell.control.row(shell.index(5, 5, n - 1)));
+  Multipatch full = fit;
+  const SplineUntangleResult all = untangle_spline(full, ball);
+  ASSERT_TRUE(all.success);
+  Multipatch a = fit, b = fit;
+  const SplineUntangleResult ra = untangle_spline(a, ball, 0, 0, all.work / 4);
+  const SplineUntangleResult rb = untangle_spline(b, ball, 0, 0, all.work / 4);
+  EXPECT_EQ(ra.work, rb.work);
+  EXPECT_EQ(ra.outer_iterations, rb.outer_iterations);
+  for (size_t p = 0; p < a.patches.size(); ++p) EXPECT_TRUE(a.patches[p].control == b.patches[p].control) << "patch " << p;
+  Multipatch c = fit;
+  const SplineUntangleResult rc = untangle_spline(c, ball, 0, 0, 1);
+  EXPECT_FALSE(rc.success);
+  EXPECT_EQ(rc.outer_iterations, 0);
+  EXPECT_GT(rc.work, 0);
+  for (size_t p = 0; p < c.patches.size(); ++p) EXPECT_TRUE(c.patches[p].control == fit.patches[p].control) << "patch " << p;
 }
 
 TEST(SplineUntangle, LeavesAValidSplineUntouched) {

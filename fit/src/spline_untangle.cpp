@@ -204,6 +204,9 @@ class SplineEnergy {
       : fit_(fit), points_(points), unknowns_(unknowns), n_(n), anchor_(anchor), anchor_weight_(anchor_weight) {}
 
   int num_parameters() const { return 3 * unknowns_; }
+  // The points at which J_fit was evaluated so far (energy terms, det_stats, check points): the
+  // work of this energy, a measure of time that does not depend on the machine.
+  long work() const { return work_; }
 
   // For every element of patch p, in order: J_fit at its n³ Gauss points by sum factorization over
   // the tensor-product basis, then f(g, J, G) at each (g: point index, J = J_fit · normalize) which
@@ -335,6 +338,7 @@ class SplineEnergy {
   double evaluate(const double* x, double eps, double* gradient) const {
     const int n = static_cast<int>(points_.size());
     std::vector<double> energy(n, 0.0);
+    std::vector<long> terms(n, 0);
     std::vector<Eigen::MatrixX3d> grad(gradient ? n : 0);
     tbb::parallel_for(0, n, [&](int p) {
       const PatchPoints& P = points_[p];
@@ -344,6 +348,7 @@ class SplineEnergy {
       const auto term = [&](const Eigen::Matrix3d& J, const Eigen::Matrix3d& normalize, double w, Eigen::Matrix3d& dJ_fit) {
         Eigen::Matrix3d dJ;
         energy[p] += foldover_free_energy(J, kTheta, eps, w, gradient ? &dJ : nullptr);
+        ++terms[p];
         if (gradient) dJ_fit = dJ * normalize.transpose();
       };
       for_each_element(p, C, gradient ? &grad[p] : nullptr, [&](int g, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
@@ -355,7 +360,7 @@ class SplineEnergy {
                             });
     });
     double total = 0;
-    for (int p = 0; p < n; ++p) total += energy[p];
+    for (int p = 0; p < n; ++p) total += energy[p], work_ += terms[p];
     if (gradient) {
       std::fill(gradient, gradient + num_parameters(), 0.0);
       for (int p = 0; p < n; ++p)
@@ -376,6 +381,7 @@ class SplineEnergy {
     long nonpositive = 0;
     double min_det = std::numeric_limits<double>::infinity();
     const auto count = [&](const Eigen::Matrix3d& J) {
+      ++work_;
       const double D = J.determinant();
       min_det = std::min(min_det, D);
       if (D <= 0) ++nonpositive;
@@ -393,11 +399,13 @@ class SplineEnergy {
   // control points) at those in the box of the patch's energy elements, the others do not depend on x.
   void update_check_dets(const double* x, int grid, std::vector<std::vector<double>>& det) const {
     det.resize(points_.size());
+    std::vector<long> evaluated(points_.size(), 0);
     tbb::parallel_for(0, static_cast<int>(points_.size()), [&](int p) {
       const PatchPoints& P = points_[p];
       const std::array<DirectionTable, 3>& t = P.checks[grid].dirs;
       if (det[p].empty()) {
         det[p] = grid_dets(fit_.patches[p], controls(p, x), t);
+        evaluated[p] = static_cast<long>(det[p].size());
         return;
       }
       std::array<int, 3> lo{P.elements[0], P.elements[1], P.elements[2]}, hi{-1, -1, -1};
@@ -420,6 +428,7 @@ class SplineEnergy {
         box[d].slope = t[d].slope.middleCols(q0, q1 - q0);
       }
       const std::vector<double> sub = grid_dets(fit_.patches[p], controls(p, x), box);
+      evaluated[p] = static_cast<long>(sub.size());
       const size_t mu = t[0].node.size(), mv = t[1].node.size();
       const size_t bu = box[0].node.size(), bv = box[1].node.size(), bw = box[2].node.size();
       for (size_t k = 0; k < bw; ++k)
@@ -427,6 +436,7 @@ class SplineEnergy {
           for (size_t i = 0; i < bu; ++i)
             det[p][(i + offset[0]) + mu * ((j + offset[1]) + mv * (k + offset[2]))] = sub[i + bu * (j + bv * k)];
     });
+    for (const long e : evaluated) work_ += e;
   }
 
  private:
@@ -443,6 +453,7 @@ class SplineEnergy {
   int unknowns_, n_;
   const std::vector<double>& anchor_;
   double anchor_weight_;
+  mutable long work_ = 0;
 };
 
 // E_ε as a Ceres first-order function; a non-finite value is a failed evaluation (the line
@@ -461,15 +472,29 @@ class CeresSplineEnergy final : public ceres::FirstOrderFunction {
   double eps_;
 };
 
-// One L-BFGS solve of E_ε from x (at most kMaxLbfgsIterations iterations and `seconds`); returns
-// its iterations.
-int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, double seconds) {
+// Ends an L-BFGS solve (with its latest iterate) once the energy's work reaches `limit`.
+class WorkLimit final : public ceres::IterationCallback {
+ public:
+  WorkLimit(const SplineEnergy& energy, long limit) : energy_(energy), limit_(limit) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return energy_.work() >= limit_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const SplineEnergy& energy_;
+  long limit_;
+};
+
+// One L-BFGS solve of E_ε from x (at most kMaxLbfgsIterations iterations, and ended after the
+// iteration at which energy.work() reaches work_limit); returns its iterations.
+int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, long work_limit) {
   const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
+  WorkLimit limit(energy, work_limit);
   ceres::GradientProblemSolver::Options o;
   o.line_search_direction_type = ceres::LBFGS;
   o.use_approximate_eigenvalue_bfgs_scaling = true;
   o.max_num_iterations = kMaxLbfgsIterations;
-  o.max_solver_time_in_seconds = seconds;
+  o.callbacks.push_back(&limit);
   o.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(o, problem, x, &summary);
@@ -737,7 +762,7 @@ double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, dou
 }
 
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction,
-                                     int uniform_points_per_direction, double time_limit_seconds) {
+                                     int uniform_points_per_direction, long work_limit) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, uniform_points_per_direction);
@@ -757,8 +782,11 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   };
   choose_unknowns(setup, fit, work, std::vector<char>(setup.dofs.count, 1), false);
   const int interior = setup.unknowns;
-  measure(SplineEnergy(work, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight), r.nonpositive_before, r.min_det_before,
-          r.uniform_nonpositive_before, r.min_uniform_det_before);
+  {
+    const SplineEnergy all(work, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
+    measure(all, r.nonpositive_before, r.min_det_before, r.uniform_nonpositive_before, r.min_uniform_det_before);
+    r.work = all.work();
+  }
   r.nonpositive_after = r.nonpositive_before, r.min_det_after = r.min_det_before;
   r.uniform_nonpositive_after = r.uniform_nonpositive_before, r.min_uniform_det_after = r.min_uniform_det_before;
   const long bad_before = r.nonpositive_before + r.uniform_nonpositive_before;
@@ -790,11 +818,9 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   const auto first_eps = [](double d_min) { return std::sqrt(1e-12 + 0.04 * std::pow(std::min(d_min, 0.0), 2)); };
   double eps = 0;  // ε of the continuation; 0 before the first round
   for (const Round& round : kRounds) {
-    if (best_bad == 0 || seconds() >= time_limit_seconds) break;
-    // Half the time left, the last round all of it.
-    const double round_end = &round == &kRounds[std::size(kRounds) - 1]
-                                 ? time_limit_seconds
-                                 : seconds() + 0.5 * (time_limit_seconds - seconds());
+    if (best_bad == 0 || r.work >= work_limit) break;
+    // Half the work left, the last round all of it.
+    const long round_work = &round == &kRounds[std::size(kRounds) - 1] ? work_limit - r.work : (work_limit - r.work) / 2;
     std::vector<char> movable = near_low(setup, work, det, round.rings, 0);
     for (int g = 0; g < setup.dofs.count; ++g) movable[g] = movable[g] && (round.boundary || !setup.dofs.on_boundary[g]);
     if (movable == last_unknowns) continue;
@@ -819,12 +845,10 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     int valid_solves = 0;   // solves since the first state with det J > 0 at every check point
     int stalled_solves = 0;  // solves without progress
     long fewest_energy_bad = energy_bad;
-    for (int solve = 0; solve < kMaxOuterIterations && seconds() < round_end; ++solve) {
+    for (int solve = 0; solve < kMaxOuterIterations && energy.work() < round_work; ++solve) {
       const double e_before = energy.evaluate(x.data(), eps, nullptr);
-      const double time_left = round_end - seconds();  // evaluating may have used it up
-      if (time_left <= 0) break;
       ++r.outer_iterations;
-      r.lbfgs_iterations += lbfgs_solve(energy, eps, x.data(), time_left);
+      r.lbfgs_iterations += lbfgs_solve(energy, eps, x.data(), round_work);
       const double e_after = energy.evaluate(x.data(), eps, nullptr);
       std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
       const bool barrier = eps <= kBarrierEps;
@@ -873,6 +897,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       measure(energy, gauss_bad, gauss_min, uniform_bad, uniform_min);
     }
     work = with_unknowns(work, points, x);
+    r.work += energy.work();
   }
   r.success = best_bad == 0;
   if (best_bad < bad_before) {
@@ -893,7 +918,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
 }
 
 SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
-                                   double below, double time_limit_seconds) {
+                                   double below, long work_limit) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, 0, 0);
@@ -904,8 +929,11 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
   long gauss_bad = 0, uniform_bad = 0;
   double gauss_min = 0, uniform_min = 0;
   choose_unknowns(setup, fit, fit, std::vector<char>(setup.dofs.count, 1), false);
-  measure_checks(setup, SplineEnergy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight), x.data(), det,
-                 gauss_bad, gauss_min, uniform_bad, uniform_min);
+  {
+    const SplineEnergy all(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
+    measure_checks(setup, all, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+    r.work = all.work();
+  }
   r.min_det_before = r.min_det_after = std::min(gauss_min, uniform_min);
   if (gauss_bad + uniform_bad > 0 || !(r.min_det_before <= below)) {
     r.seconds = seconds();
@@ -925,11 +953,9 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
   activate_low(setup, ball, det, below);
   std::vector<double> valid = x;  // the latest state with det J > 0 at every check point
   double valid_min = r.min_det_before;
-  while (seconds() < time_limit_seconds) {
+  while (r.work + energy.work() < work_limit) {
     const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
-    const double time_left = time_limit_seconds - seconds();
-    if (time_left <= 0) break;
-    lbfgs_solve(energy, kBarrierEps, x.data(), time_left);
+    lbfgs_solve(energy, kBarrierEps, x.data(), work_limit - r.work);
     ++r.solves;
     measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
     if (gauss_bad + uniform_bad > 0) {
@@ -945,6 +971,7 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     if (activate_low(setup, ball, det, below) == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
   }
   for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
+  r.work += energy.work();
   if (valid_min > r.min_det_before) {
     Multipatch improved = with_unknowns(fit, points, valid);
     SplineQuality q = spline_quality(improved, ball, reference_volume);

@@ -12,6 +12,12 @@
 
 namespace ballmap {
 
+// Work limits of untangle_spline and improve_spline, in points at which J_fit is evaluated (on a
+// 2-core 2.x GHz VM about 1.4·10⁷ a second: 3·10⁹ is ~210 s; the bunny's refined fit, 32077 folded
+// points, untangles with 2.8·10⁹; the largest quality pass of the L models takes 5·10⁷).
+inline constexpr long kUntangleWork = 3'000'000'000;
+inline constexpr long kImproveWork = 500'000'000;
+
 struct SplineUntangleResult {
   bool success = false;  // det J > 0 at every check point after (also when it already was before)
   long points = 0;       // checked Gauss points
@@ -28,6 +34,7 @@ struct SplineUntangleResult {
   int boundary_moved = 0;       // boundary control points (global dofs) moved by the boundary rounds
   double boundary_max_move = 0;  // the largest such move (model units)
   int lbfgs_iterations = 0;
+  long work = 0;  // points at which J_fit was evaluated (kUntangleWork's unit)
   double seconds = 0;
 };
 
@@ -39,8 +46,8 @@ struct SplineUntangleResult {
 //
 // Rounds. Each frees the control points whose functions are nonzero within k elements (in the
 // element grid of the patch) of an element with a folded check point, as they are when it starts:
-// the interior ones for k = 1 (for at most half the time), then the interior and boundary ones for
-// k = 1, 2, 4 (half the time left each, the last all of it); a round with the unknowns of the one
+// the interior ones for k = 1 (with at most half the work limit), then the interior and boundary
+// ones for k = 1, 2, 4 (half the work left each, the last all of it); a round with the unknowns of the one
 // before is skipped, and the rest of the net stays bit for bit. A fold is local and a fitted net
 // is mostly valid, so the rounds solve small problems and what is far from the folds keeps the
 // least-squares fit. The boundary rounds are for the folds that come with the fitted boundary
@@ -76,9 +83,12 @@ struct SplineUntangleResult {
 // E decreases by less than 10⁻³ relatively and no new point joins A, after 10 solves without
 // progress (fewer folded check points than ever, or fewer folded points of the energy than before
 // in the round: deep folds unfold through states with more shallow ones), after 100 solves, or at
-// its time. The next round starts from its latest state, unless the round's state with the fewest
-// folded check points had the larger smallest D. Untangling ends at time_limit_seconds (checked
-// between and inside L-BFGS solves).
+// its work. The next round starts from its latest state, unless the round's state with the fewest
+// folded check points had the larger smallest D. Untangling ends at work_limit (checked between
+// solves and after each L-BFGS iteration).
+//
+// Work is counted, not time: the points at which J_fit is evaluated (energy terms and check
+// points, once per evaluation), so the result does not depend on the machine or its load.
 //
 // So on success det J > 0 holds at exactly the points spline_quality samples with the same n and m
 // (up to rounding: det J is evaluated by sum factorization here), not necessarily in between; with
@@ -90,7 +100,7 @@ struct SplineUntangleResult {
 // single-patch layout's edges) never enter the energy. Throws std::invalid_argument on mismatched
 // multipatches or det J_ball <= 0 at a Gauss point.
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction = 0,
-                                     int uniform_points_per_direction = 0, double time_limit_seconds = 60);
+                                     int uniform_points_per_direction = 0, long work_limit = kUntangleWork);
 
 // Quality improvement of a valid fit (det J > 0 at every check point of untangle_spline's
 // defaults): the interior control points whose functions are nonzero within one element of a
@@ -99,8 +109,8 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
 // points there with D <= below, by L-BFGS solves (at most 100 iterations each). After each solve
 // both check grids are evaluated: a check point folded outside the energy joins it and the solve
 // is undone; new points with D <= below join it. It ends when a solve lowers E_0 by less than
-// 10⁻³ relatively and no point joins, when a fold would need no new point, or at
-// time_limit_seconds. The latest valid state is written back if its smallest D over the check
+// 10⁻³ relatively and no point joins, when a fold would need no new point, or at work_limit
+// (untangle_spline's unit). The latest valid state is written back if its smallest D over the check
 // points is larger than the fit's and its smallest scaled Jacobian (spline_quality's) is not
 // smaller; the boundary and every other control point stay bit for bit. E_0 is smallest where J
 // is a similarity of volume ratio 1 relative to the ball layout, so it raises the smallest D where
@@ -113,12 +123,13 @@ struct SplineImproveResult {
   int free_control_points = 0;
   long active_points = 0;  // check points in the energy at the end
   int solves = 0;
+  long work = 0;
   double seconds = 0;
 };
 // quality: spline_quality(fit, ball, reference_volume) on entry; replaced by the written-back
 // state's when the fit changes.
 SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
-                                   double below = 0.05, double time_limit_seconds = 30);
+                                   double below = 0.05, long work_limit = kImproveWork);
 
 // E_ε of untangle_spline at fit's control points with A = every point of the m³ uniform grid where
 // det J_ball > 0 (m = uniform_points_per_direction >= 2; 0: A empty, the Gauss points only) and,
