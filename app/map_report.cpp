@@ -69,6 +69,7 @@ nlohmann::json flipfix_to_json(const FlipRepairReport& f) {
           {"max_rings_used", f.max_rings_used},
           {"free_vertices", f.free_vertices},
           {"vertices_moved", f.vertices_moved},
+          {"work", f.work},
           {"seconds", f.seconds},
           {"volume_distortion_before", stats_to_json(f.volume_before)},
           {"volume_distortion_after", stats_to_json(f.volume_after)}};

@@ -400,11 +400,12 @@ TEST(FlipFix, ManyTanglesOnAHundredThousandTetBall) {
   const RowMatrixX3d input = X;
   const FlipRepairReport r = repair_flips(c.source, X, c.boundary);
   expect_repaired(c, input, X, r);
-  std::printf("%d tets, %d inverted in %d clusters: repaired in %.3f s, %d vertices freed, %d moved, rings <= %d, "
-              "log volume ratio p5 %.3f p95 %.3f\n",
-              c.source.num_tets(), r.inverted_before, r.clusters, r.seconds, r.free_vertices, r.vertices_moved,
+  std::printf("%d tets, %d inverted in %d clusters: repaired in %.3f s (%ld tet and triangle evaluations), %d vertices "
+              "freed, %d moved, rings <= %d, log volume ratio p5 %.3f p95 %.3f\n",
+              c.source.num_tets(), r.inverted_before, r.clusters, r.seconds, r.work, r.free_vertices, r.vertices_moved,
               r.max_rings_used, r.volume_after.p5, r.volume_after.p95);
-  EXPECT_LT(r.seconds, 2.0);
+  // Its cost, counted (8.1·10⁶ evaluations when written): the regions stay small.
+  EXPECT_LT(r.work, 16'000'000);
   EXPECT_LT(r.volume_after.p95, std::log(2.0));
   // Deterministic: the same input gives the same output, bit for bit.
   RowMatrixX3d again = input;
@@ -431,13 +432,13 @@ TEST(FlipFix, EscalatesToMoreRingsAndMergedRegions) {
   expect_within_rings(c, input, X, r.max_rings_used);
 }
 
-TEST(FlipFix, ReportsWhatIsLeftWhenOutOfTime) {
+TEST(FlipFix, ReportsWhatIsLeftWhenOutOfWork) {
   const BallCase c = ball_case(8);
   RowMatrixX3d X = c.ball;
   shake(c, X, Eigen::Vector3d::Zero(), 0.3, 1.2 * c.h, 5);
   const RowMatrixX3d input = X;
   FlipRepairOptions options;
-  options.time_limit_seconds = 0;
+  options.work_limit = 0;
   const FlipRepairReport r = repair_flips(c.source, X, c.boundary, options);
   EXPECT_GT(r.inverted_before, 0);
   EXPECT_EQ(r.inverted_after, r.inverted_before);

@@ -84,8 +84,9 @@ struct RepairContext {
 enum class RegionOutcome { kAlreadyGood, kRepaired, kFailed };
 
 // Untangles one region of ball in place and keeps the result if certified; otherwise restores it.
-RegionOutcome repair_region(const RepairContext& ctx, const RingRegion& region, double seconds_left,
-                            RowMatrixX3d& ball, std::vector<char>& freed, std::vector<char>& repaired_tet) {
+// work: the repair's work so far, which the untangling adds to.
+RegionOutcome repair_region(const RepairContext& ctx, const RingRegion& region, long& work, RowMatrixX3d& ball,
+                            std::vector<char>& freed, std::vector<char>& repaired_tet) {
   const RegionGeometry g = region_geometry(ctx.source, ctx.reference_scale, ctx.target, ctx.det_floor, ball, ctx.on_sphere, region,
                                            ctx.tet_incidence, ctx.F, ctx.face_incidence);
   if (region_certified(g, ctx.source.T, ctx.F, ctx.target, ctx.det_floor, ball)) return RegionOutcome::kAlreadyGood;
@@ -95,8 +96,8 @@ RegionOutcome repair_region(const RepairContext& ctx, const RingRegion& region, 
   const std::vector<double> before = x;
   UntangleOptions options;
   options.theta = ctx.options.theta;
-  options.time_limit_seconds = seconds_left;
-  untangle(g, x, options);
+  options.work_limit = ctx.options.work_limit - work;
+  work += untangle(g, x, options).work;
   auto write = [&](const std::vector<double>& p) {
     for (int i = 0; i < g.num_free; ++i)
       for (int k = 0; k < 3; ++k) ball(g.vertex[i], k) = p[3 * i + k];
@@ -139,9 +140,6 @@ void final_verdict(const RepairContext& ctx, const RowMatrixX3d& ball, FlipRepai
 FlipRepairReport repair_flips(const TetMesh& source, RowMatrixX3d& ball, const std::vector<int>& boundary_vertices,
                               const FlipRepairOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  auto seconds_left = [&] {
-    return options.time_limit_seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
   const int nv = source.num_vertices();
   if (ball.rows() != nv)
     throw std::invalid_argument("repair_flips: the ball image has " + std::to_string(ball.rows()) +
@@ -167,13 +165,13 @@ FlipRepairReport repair_flips(const TetMesh& source, RowMatrixX3d& ball, const s
     report.clusters = static_cast<int>(pending.size());
     std::vector<char> freed(nv, 0), repaired_tet(source.num_tets(), 0);
     for (int rings : ring_schedule(options, nv)) {
-      if (pending.empty() || seconds_left() <= 0) break;
+      if (pending.empty() || report.work >= options.work_limit) break;
       report.max_rings_used = rings;
       std::vector<std::vector<int>> failed;
       bool failed_region_can_grow = false;
       for (SeededRegion& r : merged_regions(ctx.graph, pending, rings, nv)) {
-        const RegionOutcome outcome = seconds_left() > 0
-                                          ? repair_region(ctx, r.region, seconds_left(), ball, freed, repaired_tet)
+        const RegionOutcome outcome = report.work < options.work_limit
+                                          ? repair_region(ctx, r.region, report.work, ball, freed, repaired_tet)
                                           : RegionOutcome::kFailed;
         report.regions_solved += outcome == RegionOutcome::kRepaired;
         if (outcome != RegionOutcome::kFailed) continue;

@@ -2,9 +2,7 @@
 #include "ballmap/flipfix/untangle_solver.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <functional>
 
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
@@ -43,14 +41,26 @@ bool interior_in_ball(const RegionGeometry& region, const std::vector<double>& x
   return true;
 }
 
-ceres::GradientProblemSolver::Options lbfgs_options(const UntangleOptions& options, double seconds_left) {
+// Ends an L-BFGS solve (with its latest iterate) once the energy's work reaches `limit`.
+class WorkLimit final : public ceres::IterationCallback {
+ public:
+  WorkLimit(const UntanglingEnergy& energy, long limit) : energy_(energy), limit_(limit) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return energy_.work() >= limit_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const UntanglingEnergy& energy_;
+  long limit_;
+};
+
+ceres::GradientProblemSolver::Options lbfgs_options(const UntangleOptions& options, WorkLimit& limit) {
   ceres::GradientProblemSolver::Options o;
   o.line_search_direction_type = ceres::LBFGS;
   o.use_approximate_eigenvalue_bfgs_scaling = true;
   o.max_num_iterations = options.max_lbfgs_iterations;
-  o.max_solver_time_in_seconds = seconds_left;
+  o.callbacks.push_back(&limit);
   o.logging_type = ceres::SILENT;
-  if (getenv("DBG_TOL")) { o.function_tolerance = 1e-12; o.parameter_tolerance = 1e-14; o.gradient_tolerance = 1e-14; }
   return o;
 }
 
@@ -74,22 +84,26 @@ double fast_eps(double eps, double e_before, double e_after, double d_min) {
 using EpsRule = double (*)(double eps, double e_before, double e_after, double d_min);
 
 // Solves from x with ε = kInitialEps, then rule after each solve that left the region bad, then
-// ε = 0 once it is good; at most max_outer solves. The time limit is the caller's deadline.
+// ε = 0 once it is good; at most max_outer solves, and ended once the work (from `work` on,
+// which it adds to) reaches options.work_limit.
 UntangleResult run_schedule(const RegionGeometry& region, std::vector<double>& x, const UntangleOptions& options,
-                            EpsRule rule, int max_outer, const std::function<double()>& seconds_left) {
+                            EpsRule rule, int max_outer, long work) {
   UntangleResult result;
   result.eps = kInitialEps;
+  result.work = work;
   std::vector<double> last_good;  // the latest good state: a barrier solve may end below a det floor
-  for (; result.outer_iterations < max_outer && seconds_left() > 0; ++result.outer_iterations) {
+  for (; result.outer_iterations < max_outer && result.work < options.work_limit; ++result.outer_iterations) {
     const UntanglingEnergy energy(region, options.theta, result.eps);
     const double e_before = energy.evaluate(x.data(), nullptr);
     const ceres::GradientProblem problem(new CeresUntanglingEnergy(energy), new BallRegionManifold(region.on_sphere));
     ceres::GradientProblemSolver::Summary summary;
-    ceres::Solve(lbfgs_options(options, seconds_left()), problem, x.data(), &summary);
+    WorkLimit limit(energy, options.work_limit - result.work);
+    ceres::Solve(lbfgs_options(options, limit), problem, x.data(), &summary);
     result.lbfgs_iterations += static_cast<int>(summary.iterations.size());
     project_on_sphere(region, x);
     const double e_after = energy.evaluate(x.data(), nullptr);
     const UntanglingEnergy::MinDet m = energy.min_det(x.data());
+    result.work += energy.work();
     result.min_tet_det = m.tet;
     result.min_face_det = m.face;
     const bool barrier_solve = result.eps <= kBarrierEps;
@@ -104,7 +118,7 @@ UntangleResult run_schedule(const RegionGeometry& region, std::vector<double>& x
   if (!result.good && !last_good.empty()) {
     x = std::move(last_good);
     const UntanglingEnergy::MinDet m = UntanglingEnergy(region, options.theta, 0).min_det(x.data());
-    result = {true, result.outer_iterations, result.lbfgs_iterations, m.tet, m.face, kBarrierEps};
+    result = {true, result.outer_iterations, result.lbfgs_iterations, m.tet, m.face, kBarrierEps, result.work};
   }
   return result;
 }
@@ -112,16 +126,12 @@ UntangleResult run_schedule(const RegionGeometry& region, std::vector<double>& x
 }  // namespace
 
 UntangleResult untangle(const RegionGeometry& region, std::vector<double>& x, const UntangleOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  const std::function<double()> seconds_left = [&] {
-    return options.time_limit_seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
   project_on_sphere(region, x);
   const std::vector<double> initial = x;
-  const UntangleResult fast = run_schedule(region, x, options, fast_eps, options.fast_outer_iterations, seconds_left);
+  const UntangleResult fast = run_schedule(region, x, options, fast_eps, options.fast_outer_iterations, 0);
   if (fast.good) return fast;
   x = initial;
-  UntangleResult result = run_schedule(region, x, options, garanzha_eps, options.max_outer_iterations, seconds_left);
+  UntangleResult result = run_schedule(region, x, options, garanzha_eps, options.max_outer_iterations, fast.work);
   result.outer_iterations += fast.outer_iterations;
   result.lbfgs_iterations += fast.lbfgs_iterations;
   return result;

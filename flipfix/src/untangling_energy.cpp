@@ -17,6 +17,7 @@ Eigen::Vector3d UntanglingEnergy::position(const double* x, int local) const {
 
 double UntanglingEnergy::evaluate(const double* x, double* gradient) const {
   if (gradient) std::fill(gradient, gradient + num_parameters(), 0.0);
+  work_ += static_cast<long>(region_.tets.size() + region_.faces.size());
   double energy = 0;
   for (size_t t = 0; t < region_.tets.size(); ++t) {
     const auto& tet = region_.tets[t];
@@ -51,6 +52,7 @@ double UntanglingEnergy::evaluate(const double* x, double* gradient) const {
 UntanglingEnergy::MinDet UntanglingEnergy::min_det(const double* x) const {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   MinDet m{kInf, kInf, kInf};
+  work_ += static_cast<long>(region_.tets.size() + region_.faces.size());
   for (size_t t = 0; t < region_.tets.size(); ++t) {
     Eigen::Matrix<double, 3, 4> X;
     for (int i = 0; i < 4; ++i) X.col(i) = position(x, region_.tets[t][i]);

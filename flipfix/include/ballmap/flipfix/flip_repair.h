@@ -20,8 +20,10 @@ struct FlipRepairOptions {
                                   // Garanzha et al.'s 0.5: the repaired regions then end with less
                                   // volume distortion than before (p95 |log ratio| 0.87-0.99x of the
                                   // unrepaired map on the L models; 0.5 gave 1.01-1.58x, 0.9 failed
-                                  // fandisk_L within the time limit)
-  double time_limit_seconds = 60;  // for the whole repair; what is left when it runs out is reported
+                                  // fandisk_L within the work limit)
+  // Tets and triangles evaluated by the untangling (UntanglingEnergy::work) in the whole repair;
+  // what is left when it runs out is reported. The L models use at most 2.9·10⁸ (fandisk).
+  long work_limit = 1'000'000'000;
 };
 
 struct FlipRepairReport {
@@ -35,6 +37,7 @@ struct FlipRepairReport {
   int max_rings_used = 0;                       // largest ring count tried (#V: the whole mesh)
   int free_vertices = 0;                        // vertices freed in the accepted regions
   int vertices_moved = 0;                       // vertices whose position changed
+  long work = 0;                                // tets and triangles evaluated by the untangling
   double seconds = 0;
   std::vector<int> freed;                       // sorted: the free vertices of the accepted regions
   std::vector<int> remaining_tets;              // sorted: tets still inverted or bad
@@ -58,7 +61,7 @@ struct FlipRepairReport {
 // (exact predicates) and its vertices in the ball; otherwise it is restored and retried at the
 // next ring count: max_rings 2^r for r = 1 .. max_merge_rounds (where more clusters merge), then
 // the whole mesh. What is left is reported (remaining_tets, remaining_faces); the *_after counts
-// are exact. Deterministic unless the time limit is reached.
+// are exact. Deterministic: the limit is on counted work, not time.
 // Throws std::invalid_argument if ball has another row count than source.V, a boundary vertex
 // index is out of range, delta < 0, or a source tet has non-positive volume.
 FlipRepairReport repair_flips(const TetMesh& source, RowMatrixX3d& ball, const std::vector<int>& boundary_vertices,

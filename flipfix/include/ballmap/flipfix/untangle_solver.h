@@ -15,7 +15,7 @@ struct UntangleOptions {
   int max_outer_iterations = 300;  // inner solves of Garanzha et al.'s schedule, tried if the fast one fails
   int max_lbfgs_iterations = 300;  // L-BFGS iterations per inner solve
   double energy_tolerance = 1e-3;  // stop once good and E_0 decreases by less than this fraction
-  double time_limit_seconds = 60;
+  long work_limit = 1'000'000'000;  // tets and triangles evaluated (UntanglingEnergy::work), in all
 };
 
 struct UntangleResult {
@@ -24,6 +24,7 @@ struct UntangleResult {
   int outer_iterations = 0;
   int lbfgs_iterations = 0;
   double min_tet_det = 0, min_face_det = 0, eps = 0;
+  long work = 0;  // tets and triangles evaluated
 };
 
 // Minimizes E_ε over the free vertices x (3 num_free, in and out) by L-BFGS (Ceres
@@ -39,7 +40,9 @@ struct UntangleResult {
 // (Ceres' line search steps back from them) and the solves only improve the map, until E
 // decreases by less than energy_tolerance.
 // Returns the latest good state if a later solve lost it. The vertices flagged on_sphere are
-// projected on the unit sphere first and after every solve.
+// projected on the unit sphere first and after every solve. It ends once work_limit is reached
+// (checked between solves and after each L-BFGS iteration): work is counted, not time, so the
+// result does not depend on the machine or its load.
 UntangleResult untangle(const RegionGeometry& region, std::vector<double>& x, const UntangleOptions& options);
 
 }  // namespace ballmap

@@ -32,11 +32,16 @@ class UntanglingEnergy {
   };
   MinDet min_det(const double* x) const;
 
+  // The tets and triangles evaluated so far (by evaluate and min_det): the work of this energy, a
+  // measure of time that does not depend on the machine.
+  long work() const { return work_; }
+
  private:
   Eigen::Vector3d position(const double* x, int local) const;
 
   const RegionGeometry& region_;
   double theta_, eps_;
+  mutable long work_ = 0;
 };
 
 }  // namespace ballmap
