@@ -18,6 +18,7 @@
 #include <Eigen/LU>
 
 #include "ballmap/core/foldover_free.h"
+#include "ballmap/core/work_limit.h"
 #include "ballmap/fit/gauss_legendre.h"
 #include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/multipatch_dofs.h"
@@ -472,24 +473,11 @@ class CeresSplineEnergy final : public ceres::FirstOrderFunction {
   double eps_;
 };
 
-// Ends an L-BFGS solve (with its latest iterate) once the energy's work reaches `limit`.
-class WorkLimit final : public ceres::IterationCallback {
- public:
-  WorkLimit(const SplineEnergy& energy, long limit) : energy_(energy), limit_(limit) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-    return energy_.work() >= limit_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
-  }
-
- private:
-  const SplineEnergy& energy_;
-  long limit_;
-};
-
 // One L-BFGS solve of E_ε from x (at most kMaxLbfgsIterations iterations, and ended after the
 // iteration at which energy.work() reaches work_limit); returns its iterations.
 int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, long work_limit) {
   const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
-  WorkLimit limit(energy, work_limit);
+  WorkLimit<SplineEnergy> limit(energy, work_limit);
   ceres::GradientProblemSolver::Options o;
   o.line_search_direction_type = ceres::LBFGS;
   o.use_approximate_eigenvalue_bfgs_scaling = true;

@@ -9,6 +9,7 @@
 
 #include "ball_region_manifold.h"
 #include "ballmap/core/foldover_free.h"
+#include "ballmap/core/work_limit.h"
 #include "ballmap/flipfix/untangling_energy.h"
 
 namespace ballmap {
@@ -41,20 +42,8 @@ bool interior_in_ball(const RegionGeometry& region, const std::vector<double>& x
   return true;
 }
 
-// Ends an L-BFGS solve (with its latest iterate) once the energy's work reaches `limit`.
-class WorkLimit final : public ceres::IterationCallback {
- public:
-  WorkLimit(const UntanglingEnergy& energy, long limit) : energy_(energy), limit_(limit) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-    return energy_.work() >= limit_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
-  }
-
- private:
-  const UntanglingEnergy& energy_;
-  long limit_;
-};
-
-ceres::GradientProblemSolver::Options lbfgs_options(const UntangleOptions& options, WorkLimit& limit) {
+ceres::GradientProblemSolver::Options lbfgs_options(const UntangleOptions& options,
+                                                    WorkLimit<UntanglingEnergy>& limit) {
   ceres::GradientProblemSolver::Options o;
   o.line_search_direction_type = ceres::LBFGS;
   o.use_approximate_eigenvalue_bfgs_scaling = true;
@@ -97,7 +86,7 @@ UntangleResult run_schedule(const RegionGeometry& region, std::vector<double>& x
     const double e_before = energy.evaluate(x.data(), nullptr);
     const ceres::GradientProblem problem(new CeresUntanglingEnergy(energy), new BallRegionManifold(region.on_sphere));
     ceres::GradientProblemSolver::Summary summary;
-    WorkLimit limit(energy, options.work_limit - result.work);
+    WorkLimit<UntanglingEnergy> limit(energy, options.work_limit - result.work);
     ceres::Solve(lbfgs_options(options, limit), problem, x.data(), &summary);
     result.lbfgs_iterations += static_cast<int>(summary.iterations.size());
     project_on_sphere(region, x);
