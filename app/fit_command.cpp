@@ -164,9 +164,9 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   // Fit at the requested smoothing; where det J <= 0 at some Gauss or uniform point of
   // spline_quality, untangle the control points near the folds (the interior ones first, then
   // the boundary ones near folds that come with the fitted boundary surface, anchored; at most
-  // kUntangleWork point evaluations; the boundary error is measured after). Only if that leaves folds, refit
-  // with a √10x stronger curvature penalty (up to 100x) and untangle again; keep the first attempt
-  // with the fewest such points.
+  // kUntangleWork point evaluations; the boundary error is measured after). Only if that leaves
+  // folds, refit with a √10x stronger curvature penalty (up to 100x) and untangle again; keep the
+  // first attempt with the fewest such points.
   constexpr int kAttempts = 5;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
   Multipatch ball = ball_layout(options.layout, options.degree, options.elements);

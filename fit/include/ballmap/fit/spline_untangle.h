@@ -12,9 +12,10 @@
 
 namespace ballmap {
 
-// Work limits of untangle_spline and improve_spline, in points at which J_fit is evaluated (on a
-// 2-core 2.x GHz VM about 1.4·10⁷ a second: 3·10⁹ is ~210 s; the bunny's refined fit, 32077 folded
-// points, untangles with 2.8·10⁹; the largest quality pass of the L models takes 5·10⁷).
+// Work limits of untangle_spline and improve_spline, in points at which J_fit is evaluated. On a
+// 2-core VM 3·10⁹ took 210 s on the bunny's refined fit (32077 folded points, untangled with
+// 2.0·10⁹) and 434 s on the elephant's (1.3M active check points, which cost more than the
+// sum-factorized Gauss points); the largest quality pass of the L models takes 5.9·10⁷.
 inline constexpr long kUntangleWork = 3'000'000'000;
 inline constexpr long kImproveWork = 500'000'000;
 
@@ -47,10 +48,10 @@ struct SplineUntangleResult {
 // Rounds. Each frees the control points whose functions are nonzero within k elements (in the
 // element grid of the patch) of an element with a folded check point, as they are when it starts:
 // the interior ones for k = 1 (with at most half the work limit), then the interior and boundary
-// ones for k = 1, 2, 4 (half the work left each, the last all of it); a round with the unknowns of the one
-// before is skipped, and the rest of the net stays bit for bit. A fold is local and a fitted net
-// is mostly valid, so the rounds solve small problems and what is far from the folds keeps the
-// least-squares fit. The boundary rounds are for the folds that come with the fitted boundary
+// ones for k = 1, 2, 4 (half the work left each, the last all of it); a round with the unknowns of
+// the one before is skipped, and the rest of the net stays bit for bit. A fold is local and a
+// fitted net is mostly valid, so the rounds solve small problems and what is far from the folds
+// keeps the least-squares fit. The boundary rounds are for the folds that come with the fitted boundary
 // surface (at the Gauss points next to the sphere, where no interior control point lifts them);
 // only they change the boundary surface, near those folds: each free boundary control point P is
 // tied to its fitted position P₀ by W |P - P₀|² / h², h = cbrt(V_fit / elements), W = 100 V_ball /
@@ -110,8 +111,8 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
 // both check grids are evaluated: a check point folded outside the energy joins it and the solve
 // is undone; new points with D <= below join it. It ends when a solve lowers E_0 by less than
 // 10⁻³ relatively and no point joins, when a fold would need no new point, or at work_limit
-// (untangle_spline's unit). The latest valid state is written back if its smallest D over the check
-// points is larger than the fit's and its smallest scaled Jacobian (spline_quality's) is not
+// (untangle_spline's unit). The latest valid state is written back if its smallest D over the
+// check points is larger than the fit's and its smallest scaled Jacobian (spline_quality's) is not
 // smaller; the boundary and every other control point stay bit for bit. E_0 is smallest where J
 // is a similarity of volume ratio 1 relative to the ball layout, so it raises the smallest D where
 // the fit was close to collapse (and the scaled Jacobian there, mostly). A fit with det J <= 0
