@@ -2,7 +2,8 @@
 // untangle_spline: the analytic gradient of its energy against finite differences, a folded
 // seven-patch ball made valid with its boundary and interfaces kept, a fold that only the uniform
 // sample sees repaired on both samples, a deep fold repaired locally, a fold of the boundary
-// surface repaired by moving boundary control points near it, a valid one left untouched;
+// surface repaired by moving boundary control points near it, the same stopped at a work limit
+// the same way every time, a valid one left untouched;
 // improve_spline raising a nearly collapsed spot and leaving folded and good splines alone.
 #include <gtest/gtest.h>
 
@@ -47,6 +48,18 @@ void expect_boundary_kept(const Multipatch& fit, const Multipatch& before) {
       if (dofs.on_boundary[dofs.global[p][a]]) {
         EXPECT_TRUE(fit.patches[p].control.row(a) == before.patches[p].control.row(a)) << "patch " << p << " point " << a;
       }
+}
+
+// ball (an exact cubed-sphere ball, 8 elements) with boundary control point (5, 5) of shell patch 1
+// pushed 3 times its distance to its neighbour along u: x_u reverses on the sphere. push: its length.
+Multipatch folded_boundary_surface(const Multipatch& ball, double* push = nullptr) {
+  Multipatch mp = ball;
+  TensorVolume& shell = mp.patches[1];
+  const int n = shell.count(2);
+  const Eigen::RowVector3d d = 3.0 * (shell.control.row(shell.index(6, 5, n - 1)) - shell.control.row(shell.index(5, 5, n - 1)));
+  shell.control.row(shell.index(5, 5, n - 1)) += d;
+  if (push) *push = d.norm();
+  return mp;
 }
 
 void expect_same_controls(const Multipatch& a, const Multipatch& b) {
@@ -172,11 +185,8 @@ TEST(SplineUntangle, UnfoldsLocallyAndKeepsTheRestOfTheNet) {
 // near it only: every other patch keeps its boundary, and no point moves as far as the push.
 TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
   const Multipatch ball = cubed_sphere_ball(3, 8);
-  Multipatch fit = ball;
-  TensorVolume& shell = fit.patches[1];
-  const int n = shell.count(2);
-  const Eigen::RowVector3d push = 3.0 * (shell.control.row(shell.index(6, 5, n - 1)) - shell.control.row(shell.index(5, 5, n - 1)));
-  shell.control.row(shell.index(5, 5, n - 1)) += push;
+  double push = 0;
+  Multipatch fit = folded_boundary_surface(ball, &push);
   const Multipatch before = fit;
   ASSERT_GT(uniform_jacobian_stats(fit, 65).nonpositive, 0);
   const SplineUntangleResult r = untangle_spline(fit, ball);
@@ -184,7 +194,7 @@ TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
   EXPECT_GE(r.rounds, 2);  // the interior round alone cannot
   EXPECT_GT(r.boundary_moved, 0);
   EXPECT_GT(r.boundary_max_move, 0);
-  EXPECT_LT(r.boundary_max_move, push.norm());
+  EXPECT_LT(r.boundary_max_move, push);
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
   EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
   const MultipatchDofs dofs = number_dofs(ball);
@@ -202,11 +212,7 @@ TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
 // that the first measurement of the check grids uses up leaves the fold as it is.
 TEST(SplineUntangle, StopsAtItsWorkLimitTheSameWayEveryTime) {
   const Multipatch ball = cubed_sphere_ball(3, 8);
-  Multipatch fit = ball;
-  TensorVolume& shell = fit.patches[1];
-  const int n = shell.count(2);
-  shell.control.row(shell.index(5, 5, n - 1)) +=
-      3.0 * (shell.control.row(shell.index(6, 5, n - 1)) - shell.control.row(shell.index(5, 5, n - 1)));
+  const Multipatch fit = folded_boundary_surface(ball);
   Multipatch full = fit;
   const SplineUntangleResult all = untangle_spline(full, ball);
   ASSERT_TRUE(all.success);
@@ -215,13 +221,13 @@ TEST(SplineUntangle, StopsAtItsWorkLimitTheSameWayEveryTime) {
   const SplineUntangleResult rb = untangle_spline(b, ball, 0, 0, all.work / 4);
   EXPECT_EQ(ra.work, rb.work);
   EXPECT_EQ(ra.outer_iterations, rb.outer_iterations);
-  for (size_t p = 0; p < a.patches.size(); ++p) EXPECT_TRUE(a.patches[p].control == b.patches[p].control) << "patch " << p;
+  expect_same_controls(a, b);
   Multipatch c = fit;
   const SplineUntangleResult rc = untangle_spline(c, ball, 0, 0, 1);
   EXPECT_FALSE(rc.success);
   EXPECT_EQ(rc.outer_iterations, 0);
   EXPECT_GT(rc.work, 0);
-  for (size_t p = 0; p < c.patches.size(); ++p) EXPECT_TRUE(c.patches[p].control == fit.patches[p].control) << "patch " << p;
+  expect_same_controls(c, fit);
 }
 
 TEST(SplineUntangle, LeavesAValidSplineUntouched) {
