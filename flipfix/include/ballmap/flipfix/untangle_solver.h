@@ -3,6 +3,7 @@
 // Euclidean space (interior vertices) and unit spheres (boundary vertices), with ε continuation.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "ballmap/flipfix/region.h"
@@ -15,7 +16,9 @@ struct UntangleOptions {
   int max_outer_iterations = 300;  // inner solves of Garanzha et al.'s schedule, tried if the fast one fails
   int max_lbfgs_iterations = 300;  // L-BFGS iterations per inner solve
   double energy_tolerance = 1e-3;  // stop once good and E_0 decreases by less than this fraction
-  long work_limit = 1'000'000'000;  // tets and triangles evaluated (UntanglingEnergy::work), in all
+  // Tets and triangles evaluated (UntanglingEnergy::work), in all; repair_flips passes what is left
+  // of its FlipRepairOptions::work_limit.
+  long work_limit = std::numeric_limits<long>::max();
 };
 
 struct UntangleResult {
