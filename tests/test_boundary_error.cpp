@@ -7,6 +7,7 @@
 
 #include "ballmap/fit/boundary_error.h"
 #include "ballmap/fit/cubed_sphere.h"
+#include "test_sphere_surface.h"
 
 namespace ballmap {
 namespace {
@@ -74,24 +75,7 @@ TEST(BoundaryError, TheCubedSphereAgainstAnInscribedPolyhedronConverges) {
   // spline ball's boundary approaches the sphere, so the error falls under refinement.
   RowMatrixX3d V;
   RowMatrixX3i F;
-  const int m = 64;
-  std::vector<Eigen::Vector3d> points;
-  std::vector<Eigen::Vector3i> tris;
-  for (int patch = 1; patch < kCubedSpherePatches; ++patch) {
-    const int base = static_cast<int>(points.size());
-    for (int j = 0; j <= m; ++j)
-      for (int i = 0; i <= m; ++i) points.push_back(cubed_sphere_map(patch, Eigen::Vector3d(double(i) / m, double(j) / m, 1)));
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < m; ++i) {
-        const int a = base + j * (m + 1) + i;
-        tris.emplace_back(a, a + 1, a + m + 2);
-        tris.emplace_back(a, a + m + 2, a + m + 1);
-      }
-  }
-  V.resize(points.size(), 3);
-  for (size_t i = 0; i < points.size(); ++i) V.row(i) = points[i].transpose();
-  F.resize(tris.size(), 3);
-  for (size_t i = 0; i < tris.size(); ++i) F.row(i) = tris[i].transpose();
+  sphere_surface(64, V, F);
   const double coarse = spline_boundary_error(cubed_sphere_ball(2, 2), V, F).max;
   const double fine = spline_boundary_error(cubed_sphere_ball(2, 4), V, F).max;
   EXPECT_LT(fine, coarse / 4);

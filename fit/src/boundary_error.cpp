@@ -21,7 +21,7 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Triangle = Kernel::Triangle_3;
 using Primitive = CGAL::AABB_triangle_primitive<Kernel, std::vector<Triangle>::const_iterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 // The parameter points of side s of patch V: the side's fixed parameter and a uniform grid of
 // the two tangential directions.
@@ -36,21 +36,6 @@ std::vector<Eigen::Vector3d> side_samples(const TensorVolume& V, Side s, int sam
     for (double v : t[1])
       for (double u : t[0]) uvw.emplace_back(u, v, w);
   return uvw;
-}
-
-// The squared distances from the points x to the triangles F of V (AABB tree, in parallel).
-std::vector<double> squared_distances(const std::vector<Eigen::Vector3d>& x, const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  std::vector<Triangle> triangles;
-  triangles.reserve(F.rows());
-  auto point = [&](int v) { return Kernel::Point_3(V(v, 0), V(v, 1), V(v, 2)); };
-  for (int f = 0; f < F.rows(); ++f) triangles.emplace_back(point(F(f, 0)), point(F(f, 1)), point(F(f, 2)));
-  Tree tree(triangles.begin(), triangles.end());
-  tree.accelerate_distance_queries();
-  std::vector<double> d2(x.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size()), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) d2[i] = tree.squared_distance(Kernel::Point_3(x[i][0], x[i][1], x[i][2]));
-  });
-  return d2;
 }
 
 void check_arguments(const Multipatch& mp, const RowMatrixX3i& F, int samples_per_element) {
@@ -78,10 +63,50 @@ std::vector<Eigen::Vector3d> boundary_points(const Multipatch& mp, int samples_p
 
 }  // namespace
 
+struct SurfaceProjector::Tree {
+  std::vector<Triangle> triangles;
+  AabbTree tree;
+};
+
+SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F) : tree_(std::make_unique<Tree>()) {
+  if (F.rows() == 0) throw std::invalid_argument("surface projector: no surface triangles");
+  tree_->triangles.reserve(F.rows());
+  auto point = [&](int v) { return Kernel::Point_3(V(v, 0), V(v, 1), V(v, 2)); };
+  for (int f = 0; f < F.rows(); ++f) tree_->triangles.emplace_back(point(F(f, 0)), point(F(f, 1)), point(F(f, 2)));
+  tree_->tree.insert(tree_->triangles.begin(), tree_->triangles.end());
+  tree_->tree.build();
+  tree_->tree.accelerate_distance_queries();
+}
+
+SurfaceProjector::~SurfaceProjector() = default;
+
+void SurfaceProjector::project(const std::vector<Eigen::Vector3d>& x, std::vector<Eigen::Vector3d>& closest,
+                               std::vector<Eigen::Vector3d>& normal) const {
+  closest.resize(x.size());
+  normal.resize(x.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size()), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      const auto [c, t] = tree_->tree.closest_point_and_primitive(Kernel::Point_3(x[i][0], x[i][1], x[i][2]));
+      closest[i] = Eigen::Vector3d(c.x(), c.y(), c.z());
+      const Kernel::Vector_3 n = CGAL::cross_product(t->vertex(1) - t->vertex(0), t->vertex(2) - t->vertex(0));
+      normal[i] = Eigen::Vector3d(n.x(), n.y(), n.z()).normalized();
+    }
+  });
+}
+
+std::vector<double> SurfaceProjector::squared_distances(const std::vector<Eigen::Vector3d>& x) const {
+  std::vector<double> d2(x.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size()), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i)
+      d2[i] = tree_->tree.squared_distance(Kernel::Point_3(x[i][0], x[i][1], x[i][2]));
+  });
+  return d2;
+}
+
 std::vector<BoundaryElementError> boundary_element_errors(const Multipatch& mp, const RowMatrixX3d& V,
                                                           const RowMatrixX3i& F, int samples_per_element) {
   check_arguments(mp, F, samples_per_element);
-  const std::vector<double> d2 = squared_distances(boundary_points(mp, samples_per_element), V, F);
+  const std::vector<double> d2 = SurfaceProjector(V, F).squared_distances(boundary_points(mp, samples_per_element));
   std::vector<BoundaryElementError> errors;
   size_t first = 0;  // the side's first sample
   const int m = samples_per_element;
@@ -109,7 +134,7 @@ BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V,
   std::vector<Eigen::Vector3d> at;
   std::vector<const PatchSide*> side;
   const std::vector<Eigen::Vector3d> x = boundary_points(mp, samples_per_element, &at, &side);
-  const std::vector<double> d2 = squared_distances(x, V, F);
+  const std::vector<double> d2 = SurfaceProjector(V, F).squared_distances(x);
   BoundaryError e;
   e.samples = static_cast<long>(x.size());
   double sum = 0;

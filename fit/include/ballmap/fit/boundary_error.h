@@ -4,12 +4,33 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "ballmap/core/tet_mesh.h"
 #include "ballmap/fit/multipatch.h"
 
 namespace ballmap {
+
+// Closest points on a triangle surface (F: #F by 3 rows of V, #V by 3), by a CGAL AABB tree built
+// once. Throws std::invalid_argument if F is empty.
+class SurfaceProjector {
+ public:
+  SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F);
+  ~SurfaceProjector();
+  SurfaceProjector(const SurfaceProjector&) = delete;
+  SurfaceProjector& operator=(const SurfaceProjector&) = delete;
+  // For every x[i] (in parallel): the closest surface point and the unit normal of its triangle
+  // (as F orients it).
+  void project(const std::vector<Eigen::Vector3d>& x, std::vector<Eigen::Vector3d>& closest,
+               std::vector<Eigen::Vector3d>& normal) const;
+  // The squared distances from the points x to the surface (in parallel).
+  std::vector<double> squared_distances(const std::vector<Eigen::Vector3d>& x) const;
+
+ private:
+  struct Tree;
+  std::unique_ptr<Tree> tree_;
+};
 
 struct BoundaryError {
   long samples = 0;
