@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Boundary fidelity of a valid fitted spline volume: its boundary pulled onto the input surface
+// (closest points, re-set before every solve) under untangle_spline's barrier, so it stays valid.
+#pragma once
+
+#include "ballmap/core/tet_mesh.h"
+#include "ballmap/fit/multipatch.h"
+#include "ballmap/fit/spline_quality.h"
+#include "ballmap/fit/spline_untangle.h"
+
+namespace ballmap {
+
+// Work limit of fit_boundary_to_surface (untangle_spline's unit). On a 2-core VM the bunny's
+// refined fit (4080 free control points) takes 1.6·10⁹ for its 20 solves, 196 s.
+inline constexpr long kSurfaceWork = 4'000'000'000;
+
+struct SplineSurfaceFitResult {
+  bool improved = false;
+  double max_before = 0, max_after = 0, rms_before = 0, rms_after = 0;  // spline_boundary_error's, relative (after: of the state tried)
+  int free_control_points = 0;
+  long samples = 0;        // boundary samples in the energy
+  long active_points = 0;  // check points in the energy at the end
+  int solves = 0;
+  long work = 0;
+  double seconds = 0;
+};
+
+// If fit is valid (det J > 0 at every check point of untangle_spline's defaults), the control
+// points whose functions are nonzero within one element of a boundary element with a sample
+// farther than `above` (relative to the bounding-box diagonal of V) from the surface F (#F by 3
+// rows of V), the boundary ones too and untied, minimize
+//   E = E_0 + Σ_s w_s ((n_s·r_s)² + 0.1 |r_s|²),  r_s = x(ξ_s) - c_s,
+// E_0 untangle_spline's barrier (ε = 0: +∞ unless every D of the energy > 0) over the Gauss points
+// of their elements and an active set of check points (those with D <= 0.05 and the uniform ones
+// on the sphere); ξ_s the samples of spline_boundary_error on which a free function is nonzero,
+// c_s the closest surface point of x(ξ_s) and n_s the normal of its triangle, re-set before every
+// L-BFGS solve (iterative closest points: point to plane lets the boundary slide along the
+// surface, the point-to-point share keeps it from drifting where the surface is flat); w_s =
+// kSurfaceWeight (10) times untangle_spline's anchor weight times the sample's share of the sphere
+// (trapezoidal rule) over a boundary element's: a boundary element h/10 off the surface (h =
+// cbrt(V_fit / elements)) costs about ten undistorted elements. E_0 keeps the fit valid, and where
+// the boundary moves its volume ratio to the ball layout near constant.
+// After each solve both check grids are evaluated; if some check point folded, the new low points
+// join the energy and the step from the last valid state is halved (at most 3 times) until none
+// folds and E fell, else it is undone. It ends after 20 solves, when a solve lowers E by less than
+// 10⁻⁴ relatively and no point joins, or at work_limit. The latest valid state is written back if
+// spline_boundary_error's max falls, its rms does not rise and spline_quality finds det J > 0
+// at every point; quality is then its. A folded fit, or one whose boundary is within `above`
+// everywhere, is left untouched.
+SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
+                                               const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
+                                               double above, long work_limit = kSurfaceWork);
+
+}  // namespace ballmap

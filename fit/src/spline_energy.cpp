@@ -1,0 +1,633 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "spline_energy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/LU>
+
+#include "ballmap/core/foldover_free.h"
+#include "ballmap/core/work_limit.h"
+#include "ballmap/fit/gauss_legendre.h"
+#include "ballmap/fit/jacobian_stats.h"
+
+namespace ballmap::detail {
+
+namespace {
+
+constexpr int kMaxLbfgsIterations = 100;  // per solve: the uniform sample is checked after each
+
+constexpr double kTheta = 0.8;
+
+// A free boundary control point is tied to its fitted position by kAnchorWeight times the energy
+// of an element's share of the ball per (its distance / h)², h the mean element's edge in the fit:
+// moving it by h/10 costs about as much as an undistorted element.
+constexpr double kAnchorWeight = 100;
+
+// The share of the point-to-point distance in a SurfaceSample's term (the rest is point to plane).
+constexpr double kPointToPoint = 0.1;
+
+// E_ε as a Ceres first-order function; a non-finite value is a failed evaluation (the line
+// search steps back).
+class CeresSplineEnergy final : public ceres::FirstOrderFunction {
+ public:
+  CeresSplineEnergy(const SplineEnergy& energy, double eps) : energy_(energy), eps_(eps) {}
+  bool Evaluate(const double* x, double* cost, double* gradient) const override {
+    *cost = energy_.evaluate(x, eps_, gradient);
+    return std::isfinite(*cost);
+  }
+  int NumParameters() const override { return energy_.num_parameters(); }
+
+ private:
+  const SplineEnergy& energy_;
+  double eps_;
+};
+
+bool same_bases(const TensorVolume& a, const TensorVolume& b) {
+  for (int d = 0; d < 3; ++d)
+    if (a.bases[d].degree() != b.bases[d].degree() || a.bases[d].knots() != b.bases[d].knots()) return false;
+  return true;
+}
+
+}  // namespace
+
+template <class F>
+void SplineEnergy::for_each_element(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const {
+  const PatchPoints& P = points_[p];
+  const TensorVolume& V = fit_.patches[p];
+  const DirectionTable &tu = P.dirs[0], &tv = P.dirs[1], &tw = P.dirs[2];
+  const int n = n_, m0 = static_cast<int>(tu.value.rows()), m1 = static_cast<int>(tv.value.rows());
+  const int m2 = static_cast<int>(tw.value.rows());
+  const int nu = static_cast<int>(tu.node.size()), nv = static_cast<int>(tv.node.size());
+  const int nw = static_cast<int>(tw.node.size());
+  using Vectors = std::vector<Eigen::Vector3d>;
+  Vectors local(m0 * m1 * m2), S0(n * m1 * m2), S1(n * m1 * m2), T00(n * n * m2), T01(n * n * m2), T10(n * n * m2);
+  std::vector<Eigen::Matrix3d> G(n * n * n);
+  for (int ek = 0; ek < nw; ek += n)
+    for (int ej = 0; ej < nv; ej += n)
+      for (int ei = 0; ei < nu; ei += n) {
+        if (!P.in_energy[ei / n + P.elements[0] * (ej / n + P.elements[1] * (ek / n))]) continue;
+        const int f0 = tu.first[ei], f1 = tv.first[ej], f2 = tw.first[ek];
+        for (int c = 0; c < m2; ++c)
+          for (int b = 0; b < m1; ++b)
+            for (int a = 0; a < m0; ++a)
+              local[a + m0 * (b + m1 * c)] = controls.row(V.index(f0 + a, f1 + b, f2 + c)).transpose();
+        // S·(qi, b, c) = Σ_a (N, N')_a(u_qi) P_abc; T··(qi, qj, c) = Σ_b ...; J columns = Σ_c ...
+        for (int c = 0; c < m2; ++c)
+          for (int b = 0; b < m1; ++b)
+            for (int qi = 0; qi < n; ++qi) {
+              Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+              for (int a = 0; a < m0; ++a) {
+                s0 += tu.value(a, ei + qi) * local[a + m0 * (b + m1 * c)];
+                s1 += tu.slope(a, ei + qi) * local[a + m0 * (b + m1 * c)];
+              }
+              S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
+            }
+        for (int c = 0; c < m2; ++c)
+          for (int qj = 0; qj < n; ++qj)
+            for (int qi = 0; qi < n; ++qi) {
+              Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+              for (int b = 0; b < m1; ++b) {
+                const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
+                t00 += nb * S0[qi + n * (b + m1 * c)];
+                t01 += db * S0[qi + n * (b + m1 * c)];
+                t10 += nb * S1[qi + n * (b + m1 * c)];
+              }
+              const int t = qi + n * (qj + n * c);
+              T00[t] = t00, T01[t] = t01, T10[t] = t10;
+            }
+        for (int qk = 0; qk < n; ++qk)
+          for (int qj = 0; qj < n; ++qj)
+            for (int qi = 0; qi < n; ++qi) {
+              Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
+              for (int c = 0; c < m2; ++c) {
+                const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
+                const int t = qi + n * (qj + n * c);
+                J_fit.col(0) += nc * T10[t];
+                J_fit.col(1) += nc * T01[t];
+                J_fit.col(2) += dc * T00[t];
+              }
+              const int g = (ei + qi) + nu * ((ej + qj) + nv * (ek + qk));
+              Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
+              Gq.setZero();
+              f(g, J_fit * P.normalize[g], Gq);
+            }
+        if (!grad) continue;
+        // The transpose: T··(qi, qj, c) = Σ_qk (N, N')_c(w_qk) G columns, S·(qi, b, c) = Σ_qj ..., then Σ_qi.
+        for (int c = 0; c < m2; ++c)
+          for (int qj = 0; qj < n; ++qj)
+            for (int qi = 0; qi < n; ++qi) {
+              Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+              for (int qk = 0; qk < n; ++qk) {
+                const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
+                const Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
+                t10 += nc * Gq.col(0);
+                t01 += nc * Gq.col(1);
+                t00 += dc * Gq.col(2);
+              }
+              const int t = qi + n * (qj + n * c);
+              T00[t] = t00, T01[t] = t01, T10[t] = t10;
+            }
+        for (int c = 0; c < m2; ++c)
+          for (int b = 0; b < m1; ++b)
+            for (int qi = 0; qi < n; ++qi) {
+              Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+              for (int qj = 0; qj < n; ++qj) {
+                const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
+                const int t = qi + n * (qj + n * c);
+                s0 += nb * T00[t] + db * T01[t];
+                s1 += nb * T10[t];
+              }
+              S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
+            }
+        for (int c = 0; c < m2; ++c)
+          for (int b = 0; b < m1; ++b)
+            for (int a = 0; a < m0; ++a) {
+              Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+              for (int qi = 0; qi < n; ++qi)
+                sum += tu.value(a, ei + qi) * S0[qi + n * (b + m1 * c)] + tu.slope(a, ei + qi) * S1[qi + n * (b + m1 * c)];
+              grad->row(V.index(f0 + a, f1 + b, f2 + c)) += sum.transpose();
+            }
+      }
+}
+
+template <class F>
+void SplineEnergy::for_each_active_point(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const {
+  const PatchPoints& P = points_[p];
+  const TensorVolume& V = fit_.patches[p];
+  std::vector<Eigen::Vector3d> dN;
+  std::vector<int> control;
+  for (const ActivePoint& A : P.active) {
+    const std::array<DirectionTable, 3>& t = P.checks[A.grid].dirs;
+    const int mu = static_cast<int>(t[0].node.size()), mv = static_cast<int>(t[1].node.size());
+    node_gradients(V, t, A.point % mu, (A.point / mu) % mv, A.point / (mu * mv), dN, control);
+    Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
+    for (size_t q = 0; q < dN.size(); ++q) J_fit += controls.row(control[q]).transpose() * dN[q].transpose();
+    Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+    f(A, J_fit * A.normalize, G);
+    if (grad)
+      for (size_t q = 0; q < dN.size(); ++q) grad->row(control[q]) += (G * dN[q]).transpose();
+  }
+}
+
+double SplineEnergy::evaluate(const double* x, double eps, double* gradient) const {
+  const int n = static_cast<int>(points_.size());
+  std::vector<double> energy(n, 0.0);
+  std::vector<long> terms(n, 0);
+  std::vector<Eigen::MatrixX3d> grad(gradient ? n : 0);
+  tbb::parallel_for(0, n, [&](int p) {
+    const PatchPoints& P = points_[p];
+    if (gradient) grad[p].setZero(fit_.patches[p].control.rows(), 3);
+    const Eigen::MatrixX3d C = controls(p, x);
+    // Adds w E(J) for J = J_fit · normalize and sets dJ_fit = dE/dJ_fit.
+    const auto term = [&](const Eigen::Matrix3d& J, const Eigen::Matrix3d& normalize, double w, Eigen::Matrix3d& dJ_fit) {
+      Eigen::Matrix3d dJ;
+      energy[p] += foldover_free_energy(J, kTheta, eps, w, gradient ? &dJ : nullptr);
+      ++terms[p];
+      if (gradient) dJ_fit = dJ * normalize.transpose();
+    };
+    for_each_element(p, C, gradient ? &grad[p] : nullptr, [&](int g, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
+      term(J, P.normalize[g], P.weight[g], dJ_fit);
+    });
+    for_each_active_point(p, C, gradient ? &grad[p] : nullptr,
+                          [&](const ActivePoint& A, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
+                            term(J, A.normalize, A.weight, dJ_fit);
+                          });
+    if (surface_)
+      for (const SurfaceSample& S : (*surface_)[p]) {
+        Eigen::Vector3d r = -S.target;
+        for (size_t i = 0; i < S.control.size(); ++i) r += S.value[i] * C.row(S.control[i]).transpose();
+        const double rn = S.normal.dot(r);
+        energy[p] += S.weight * (rn * rn + kPointToPoint * r.squaredNorm());
+        ++terms[p];
+        if (gradient) {
+          const Eigen::Vector3d g = 2 * S.weight * (rn * S.normal + kPointToPoint * r);
+          for (size_t i = 0; i < S.control.size(); ++i) grad[p].row(S.control[i]) += S.value[i] * g.transpose();
+        }
+      }
+  });
+  double total = 0;
+  for (int p = 0; p < n; ++p) total += energy[p], work_ += terms[p];
+  if (gradient) {
+    std::fill(gradient, gradient + num_parameters(), 0.0);
+    for (int p = 0; p < n; ++p)
+      for (int a = 0; a < grad[p].rows(); ++a)
+        if (points_[p].free[a] >= 0)
+          for (int d = 0; d < 3; ++d) gradient[3 * points_[p].free[a] + d] += grad[p](a, d);
+  }
+  for (int i = 0; i < num_parameters(); ++i)
+    if (!std::isnan(anchor_[i])) {
+      total += anchor_weight_ * (x[i] - anchor_[i]) * (x[i] - anchor_[i]);
+      if (gradient) gradient[i] += 2 * anchor_weight_ * (x[i] - anchor_[i]);
+    }
+  return total;
+}
+
+std::pair<long, double> SplineEnergy::det_stats(const double* x) const {
+  long nonpositive = 0;
+  double min_det = std::numeric_limits<double>::infinity();
+  const auto count = [&](const Eigen::Matrix3d& J) {
+    ++work_;
+    const double D = J.determinant();
+    min_det = std::min(min_det, D);
+    if (D <= 0) ++nonpositive;
+  };
+  for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
+    const Eigen::MatrixX3d C = controls(p, x);
+    for_each_element(p, C, nullptr, [&](int, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+    for_each_active_point(p, C, nullptr, [&](const ActivePoint&, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+  }
+  return {nonpositive, min_det};
+}
+
+void SplineEnergy::update_check_dets(const double* x, int grid, std::vector<std::vector<double>>& det) const {
+  det.resize(points_.size());
+  std::vector<long> evaluated(points_.size(), 0);
+  tbb::parallel_for(0, static_cast<int>(points_.size()), [&](int p) {
+    const PatchPoints& P = points_[p];
+    const std::array<DirectionTable, 3>& t = P.checks[grid].dirs;
+    if (det[p].empty()) {
+      det[p] = grid_dets(fit_.patches[p], controls(p, x), t);
+      evaluated[p] = static_cast<long>(det[p].size());
+      return;
+    }
+    std::array<int, 3> lo{P.elements[0], P.elements[1], P.elements[2]}, hi{-1, -1, -1};
+    for (int e = 0; e < static_cast<int>(P.in_energy.size()); ++e)
+      if (P.in_energy[e]) {
+        const int ijk[3] = {e % P.elements[0], (e / P.elements[0]) % P.elements[1], e / (P.elements[0] * P.elements[1])};
+        for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], ijk[d]), hi[d] = std::max(hi[d], ijk[d]);
+      }
+    if (hi[0] < 0) return;
+    std::array<DirectionTable, 3> box;
+    std::array<int, 3> offset{};
+    for (int d = 0; d < 3; ++d) {
+      const std::vector<int>& element = t[d].element;
+      const int q0 = static_cast<int>(std::lower_bound(element.begin(), element.end(), lo[d]) - element.begin());
+      const int q1 = static_cast<int>(std::upper_bound(element.begin(), element.end(), hi[d]) - element.begin());
+      offset[d] = q0;
+      box[d].node.assign(t[d].node.begin() + q0, t[d].node.begin() + q1);
+      box[d].first.assign(t[d].first.begin() + q0, t[d].first.begin() + q1);
+      box[d].value = t[d].value.middleCols(q0, q1 - q0);
+      box[d].slope = t[d].slope.middleCols(q0, q1 - q0);
+    }
+    const std::vector<double> sub = grid_dets(fit_.patches[p], controls(p, x), box);
+    evaluated[p] = static_cast<long>(sub.size());
+    const size_t mu = t[0].node.size(), mv = t[1].node.size();
+    const size_t bu = box[0].node.size(), bv = box[1].node.size(), bw = box[2].node.size();
+    for (size_t k = 0; k < bw; ++k)
+      for (size_t j = 0; j < bv; ++j)
+        for (size_t i = 0; i < bu; ++i)
+          det[p][(i + offset[0]) + mu * ((j + offset[1]) + mv * (k + offset[2]))] = sub[i + bu * (j + bv * k)];
+  });
+  for (const long e : evaluated) work_ += e;
+}
+
+DirectionTable direction_table(const BSplineBasis& basis, std::vector<double> node, std::vector<double> weight) {
+  DirectionTable t;
+  t.node = std::move(node);
+  t.weight = std::move(weight);
+  const int p = basis.degree(), m = static_cast<int>(t.node.size());
+  t.first.resize(m);
+  t.element.resize(m);
+  t.length.resize(m);
+  const std::vector<double> b = basis.breakpoints();
+  const int elements = static_cast<int>(b.size()) - 1;
+  t.value.resize(p + 1, m);
+  t.slope.resize(p + 1, m);
+  for (int q = 0; q < m; ++q) {
+    const int span = basis.span(t.node[q]);
+    const Eigen::MatrixXd D = basis.derivatives(span, t.node[q], 1);
+    t.first[q] = span - p;
+    t.element[q] = std::clamp(static_cast<int>(std::upper_bound(b.begin(), b.end(), t.node[q]) - b.begin()) - 1, 0, elements - 1);
+    t.length[q] = basis.knots()[span + 1] - basis.knots()[span];
+    t.value.col(q) = D.row(0).transpose();
+    t.slope.col(q) = D.row(1).transpose();
+  }
+  return t;
+}
+
+DirectionTable gauss_table(const BSplineBasis& basis, int n) {
+  std::vector<double> node, weight;
+  const std::vector<double> b = basis.breakpoints();
+  for (size_t e = 0; e + 1 < b.size(); ++e) {
+    Eigen::VectorXd x, w;
+    gauss_legendre(n, b[e], b[e + 1], x, w);
+    node.insert(node.end(), x.begin(), x.end());
+    weight.insert(weight.end(), w.begin(), w.end());
+  }
+  return direction_table(basis, std::move(node), std::move(weight));
+}
+
+std::vector<double> grid_dets(const TensorVolume& V, const Eigen::MatrixX3d& C, const std::array<DirectionTable, 3>& t) {
+  const int nu = static_cast<int>(t[0].node.size()), nv = static_cast<int>(t[1].node.size());
+  const int nw = static_cast<int>(t[2].node.size()), cv = V.count(1), cw = V.count(2);
+  const int m0 = static_cast<int>(t[0].value.rows()), m1 = static_cast<int>(t[1].value.rows());
+  const int m2 = static_cast<int>(t[2].value.rows());
+  using Vectors = std::vector<Eigen::Vector3d>;
+  Vectors S0(static_cast<size_t>(nu) * cv * cw), S1(S0.size());
+  for (int c = 0; c < cw; ++c)
+    for (int b = 0; b < cv; ++b)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+        for (int a = 0; a < m0; ++a) {
+          const Eigen::Vector3d P = C.row(V.index(t[0].first[i] + a, b, c)).transpose();
+          s0 += t[0].value(a, i) * P;
+          s1 += t[0].slope(a, i) * P;
+        }
+        S0[i + static_cast<size_t>(nu) * (b + cv * c)] = s0, S1[i + static_cast<size_t>(nu) * (b + cv * c)] = s1;
+      }
+  Vectors T00(static_cast<size_t>(nu) * nv * cw), T01(T00.size()), T10(T00.size());
+  for (int c = 0; c < cw; ++c)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+        for (int b = 0; b < m1; ++b) {
+          const size_t s = i + static_cast<size_t>(nu) * (t[1].first[j] + b + cv * c);
+          t00 += t[1].value(b, j) * S0[s];
+          t01 += t[1].slope(b, j) * S0[s];
+          t10 += t[1].value(b, j) * S1[s];
+        }
+        const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * c);
+        T00[r] = t00, T01[r] = t01, T10[r] = t10;
+      }
+  std::vector<double> det(static_cast<size_t>(nu) * nv * nw);
+  for (int k = 0; k < nw; ++k)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+        for (int c = 0; c < m2; ++c) {
+          const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * (t[2].first[k] + c));
+          J.col(0) += t[2].value(c, k) * T10[r];
+          J.col(1) += t[2].value(c, k) * T01[r];
+          J.col(2) += t[2].slope(c, k) * T00[r];
+        }
+        det[i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * k)] = J.determinant();
+      }
+  return det;
+}
+
+void node_gradients(const TensorVolume& V, const std::array<DirectionTable, 3>& t, int i, int j, int k,
+                    std::vector<Eigen::Vector3d>& gradient, std::vector<int>& control) {
+  const int m0 = static_cast<int>(t[0].value.rows()), m1 = static_cast<int>(t[1].value.rows());
+  const int m2 = static_cast<int>(t[2].value.rows());
+  gradient.clear();
+  control.clear();
+  for (int c = 0; c < m2; ++c)
+    for (int b = 0; b < m1; ++b)
+      for (int a = 0; a < m0; ++a) {
+        const double Na = t[0].value(a, i), Nb = t[1].value(b, j), Nc = t[2].value(c, k);
+        gradient.emplace_back(t[0].slope(a, i) * Nb * Nc, Na * t[1].slope(b, j) * Nc, Na * Nb * t[2].slope(c, k));
+        control.push_back(V.index(t[0].first[i] + a, t[1].first[j] + b, t[2].first[k] + c));
+      }
+}
+
+int element_of(const PatchPoints& P, const CheckGrid& G, int q) {
+  const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
+  return G.dirs[0].element[q % mu] +
+         P.elements[0] * (G.dirs[1].element[(q / mu) % mv] + P.elements[1] * G.dirs[2].element[q / (mu * mv)]);
+}
+
+int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, long work_limit) {
+  const ceres::GradientProblem problem(new CeresSplineEnergy(energy, eps));
+  WorkLimit<SplineEnergy> limit(energy, work_limit);
+  ceres::GradientProblemSolver::Options o;
+  o.line_search_direction_type = ceres::LBFGS;
+  o.use_approximate_eigenvalue_bfgs_scaling = true;
+  o.max_num_iterations = kMaxLbfgsIterations;
+  o.callbacks.push_back(&limit);
+  o.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(o, problem, x, &summary);
+  return static_cast<int>(summary.iterations.size());
+}
+
+
+UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n, int m) {
+  const int n_patches = static_cast<int>(fit.patches.size());
+  if (n_patches == 0 || ball.patches.size() != fit.patches.size())
+    throw std::invalid_argument("untangle spline: the fit and the ball layout have different patch counts");
+  for (int p = 0; p < n_patches; ++p)
+    if (!same_bases(fit.patches[p], ball.patches[p]))
+      throw std::invalid_argument("untangle spline: patch " + std::to_string(p) + " of the fit and the ball differ in bases");
+  // The defaults of spline_quality: 3p/2 + 1 Gauss points per element, 8 uniform points per element + 1.
+  const BSplineBasis& b0 = fit.patches[0].bases[0];
+  if (n <= 0) n = (3 * b0.degree()) / 2 + 1;
+  if (m <= 0) m = 8 * static_cast<int>(b0.breakpoints().size() - 1) + 1;
+  UntangleSetup s;
+  for (const BSplineBasis& b : fit.patches[0].bases) s.n = std::max(s.n, b.degree() + 1);
+  s.dofs = number_dofs(fit);
+  s.points.resize(n_patches);
+  double volume_ball = 0, volume_fit = 0;
+  for (int p = 0; p < n_patches; ++p) {
+    PatchPoints& P = s.points[p];
+    for (int d = 0; d < 3; ++d) {
+      P.dirs[d] = gauss_table(fit.patches[p].bases[d], s.n);
+      P.elements[d] = static_cast<int>(P.dirs[d].node.size()) / s.n;
+    }
+    for (size_t k = 0; k < P.dirs[2].node.size(); ++k)
+      for (size_t j = 0; j < P.dirs[1].node.size(); ++j)
+        for (size_t i = 0; i < P.dirs[0].node.size(); ++i) {
+          const Eigen::Vector3d uvw(P.dirs[0].node[i], P.dirs[1].node[j], P.dirs[2].node[k]);
+          const double w = P.dirs[0].weight[i] * P.dirs[1].weight[j] * P.dirs[2].weight[k];
+          const Eigen::Matrix3d J_ball = ball.patches[p].jacobian(uvw);
+          const double det_ball = J_ball.determinant();
+          if (!(det_ball > 0))
+            throw std::invalid_argument("untangle spline: det J of the ball layout <= 0 at a Gauss point of patch " +
+                                        std::to_string(p));
+          P.normalize.push_back(J_ball.inverse());
+          P.weight.push_back(w * det_ball);
+          volume_ball += w * det_ball;
+          volume_fit += w * fit.patches[p].jacobian(uvw).determinant();
+        }
+    for (int d = 0; d < 3; ++d) {
+      const BSplineBasis& basis = fit.patches[p].bases[d];
+      P.checks[0].dirs[d] = gauss_table(basis, n);
+      P.checks[1].dirs[d] = direction_table(basis, uniform_sample_parameters(basis, m), {});
+    }
+    P.checks[0].may_activate = n != s.n;
+    for (CheckGrid& G : P.checks) {
+      G.ball_det = grid_dets(ball.patches[p], ball.patches[p].control, G.dirs);
+      G.is_active.assign(G.ball_det.size(), 0);
+    }
+  }
+  if (!(volume_fit > 0)) throw std::invalid_argument("untangle spline: the fit has no positive volume");
+  const double c = std::cbrt(volume_ball / volume_fit);
+  double elements = 0;
+  for (const PatchPoints& P : s.points) elements += static_cast<double>(P.elements[0]) * P.elements[1] * P.elements[2];
+  s.anchor_weight = kAnchorWeight * (volume_ball / elements) / std::pow(volume_fit / elements, 2.0 / 3.0);
+  s.cube = c * c * c;
+  for (PatchPoints& P : s.points)
+    for (Eigen::Matrix3d& A : P.normalize) A *= c;
+  return s;
+}
+
+void choose_unknowns(UntangleSetup& s, const Multipatch& fit, const Multipatch& work, const std::vector<char>& movable,
+                     bool boundary) {
+  std::vector<int> unknown(s.dofs.count, -1);  // global dof -> unknown
+  s.unknowns = 0;
+  for (int g = 0; g < s.dofs.count; ++g)
+    if (movable[g] && (boundary || !s.dofs.on_boundary[g])) unknown[g] = s.unknowns++;
+  s.x.assign(3 * s.unknowns, 0.0);
+  s.anchor.assign(3 * s.unknowns, std::numeric_limits<double>::quiet_NaN());
+  for (int p = static_cast<int>(s.points.size()) - 1; p >= 0; --p) {  // backwards: the first copy is written last
+    PatchPoints& P = s.points[p];
+    const TensorVolume& V = work.patches[p];
+    P.free.resize(V.control.rows());
+    for (int a = 0; a < static_cast<int>(P.free.size()); ++a)
+      if ((P.free[a] = unknown[s.dofs.global[p][a]]) >= 0)
+        for (int d = 0; d < 3; ++d) {
+          s.x[3 * P.free[a] + d] = V.control(a, d);
+          if (s.dofs.on_boundary[s.dofs.global[p][a]]) s.anchor[3 * P.free[a] + d] = fit.patches[p].control(a, d);
+        }
+    P.in_energy.assign(static_cast<size_t>(P.elements[0]) * P.elements[1] * P.elements[2], 0);
+    const int p0 = V.bases[0].degree(), p1 = V.bases[1].degree(), p2 = V.bases[2].degree();
+    for (int ek = 0; ek < P.elements[2]; ++ek)
+      for (int ej = 0; ej < P.elements[1]; ++ej)
+        for (int ei = 0; ei < P.elements[0]; ++ei) {
+          const int f0 = P.dirs[0].first[ei * s.n], f1 = P.dirs[1].first[ej * s.n], f2 = P.dirs[2].first[ek * s.n];
+          bool any = false;
+          for (int c = 0; c <= p2 && !any; ++c)
+            for (int b = 0; b <= p1 && !any; ++b)
+              for (int a = 0; a <= p0 && !any; ++a) any = P.free[V.index(f0 + a, f1 + b, f2 + c)] >= 0;
+          P.in_energy[ei + P.elements[0] * (ej + P.elements[1] * ek)] = any;
+        }
+    P.active.clear();
+    for (CheckGrid& G : P.checks) std::fill(G.is_active.begin(), G.is_active.end(), 0);
+  }
+}
+
+std::vector<char> near_elements(const UntangleSetup& s, const Multipatch& work, const std::vector<std::vector<char>>& marked,
+                                int rings) {
+  std::vector<char> movable(s.dofs.count, 0);
+  for (size_t p = 0; p < s.points.size(); ++p) {
+    const PatchPoints& P = s.points[p];
+    const TensorVolume& V = work.patches[p];
+    const int ne0 = P.elements[0], ne1 = P.elements[1], ne2 = P.elements[2];
+    for (int ek = 0; ek < ne2; ++ek)
+      for (int ej = 0; ej < ne1; ++ej)
+        for (int ei = 0; ei < ne0; ++ei) {
+          if (!marked[p][ei + ne0 * (ej + ne1 * ek)]) continue;
+          // The functions nonzero on the elements of the box around it.
+          const int lo[3] = {std::max(ei - rings, 0), std::max(ej - rings, 0), std::max(ek - rings, 0)};
+          const int hi[3] = {std::min(ei + rings, ne0 - 1), std::min(ej + rings, ne1 - 1), std::min(ek + rings, ne2 - 1)};
+          for (int c = P.dirs[2].first[lo[2] * s.n]; c <= P.dirs[2].first[hi[2] * s.n] + V.bases[2].degree(); ++c)
+            for (int b = P.dirs[1].first[lo[1] * s.n]; b <= P.dirs[1].first[hi[1] * s.n] + V.bases[1].degree(); ++b)
+              for (int a = P.dirs[0].first[lo[0] * s.n]; a <= P.dirs[0].first[hi[0] * s.n] + V.bases[0].degree(); ++a)
+                movable[s.dofs.global[p][V.index(a, b, c)]] = 1;
+        }
+  }
+  return movable;
+}
+
+std::vector<char> near_low(const UntangleSetup& s, const Multipatch& work,
+                           const std::array<std::vector<std::vector<double>>, 2>& det, int rings, double level) {
+  std::vector<std::vector<char>> low(s.points.size());
+  for (size_t p = 0; p < s.points.size(); ++p) {
+    const PatchPoints& P = s.points[p];
+    low[p].assign(P.in_energy.size(), 0);
+    for (int grid = 0; grid < 2; ++grid)
+      for (size_t q = 0; q < det[grid][p].size(); ++q)
+        if (const double b = P.checks[grid].ball_det[q]; b > 0 && det[grid][p][q] * s.cube <= level * b)
+          low[p][element_of(P, P.checks[grid], static_cast<int>(q))] = 1;
+  }
+  return near_elements(s, work, low, rings);
+}
+
+void activate(UntangleSetup& s, const Multipatch& ball, int p, int grid, int point) {
+  CheckGrid& G = s.points[p].checks[grid];
+  const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
+  const int ijk[3] = {point % mu, (point / mu) % mv, point / (mu * mv)};
+  Eigen::Vector3d uvw;
+  double volume = 1;
+  for (int d = 0; d < 3; ++d) {
+    uvw(d) = G.dirs[d].node[ijk[d]];
+    volume *= G.dirs[d].length[ijk[d]] / s.n;
+  }
+  const Eigen::Matrix3d J_ball = ball.patches[p].jacobian(uvw);
+  s.points[p].active.push_back({grid, point, J_ball.inverse() * std::cbrt(s.cube), volume * J_ball.determinant()});
+  G.is_active[point] = 1;
+}
+
+std::pair<long, double> check_stats(const UntangleSetup& s, int grid, const std::vector<std::vector<double>>& det) {
+  long nonpositive = 0;
+  double min_det = std::numeric_limits<double>::infinity();
+  for (size_t p = 0; p < det.size(); ++p)
+    for (size_t q = 0; q < det[p].size(); ++q) {
+      if (det[p][q] <= 0) ++nonpositive;
+      if (const double b = s.points[p].checks[grid].ball_det[q]; b > 0) min_det = std::min(min_det, det[p][q] * s.cube / b);
+    }
+  return {nonpositive, min_det};
+}
+
+long activate_low(UntangleSetup& s, const Multipatch& ball, int grid, const std::vector<std::vector<double>>& det,
+                  double level) {
+  long added = 0;
+  for (size_t p = 0; p < det.size(); ++p) {
+    const PatchPoints& P = s.points[p];
+    const CheckGrid& G = P.checks[grid];
+    if (!G.may_activate) continue;
+    for (size_t q = 0; q < det[p].size(); ++q)
+      if (G.ball_det[q] > 0 && !G.is_active[q] && det[p][q] * s.cube <= level * G.ball_det[q] &&
+          P.in_energy[element_of(P, G, static_cast<int>(q))]) {
+        activate(s, ball, static_cast<int>(p), grid, static_cast<int>(q));
+        ++added;
+      }
+  }
+  return added;
+}
+
+long activate_low(UntangleSetup& s, const Multipatch& ball, const std::array<std::vector<std::vector<double>>, 2>& det,
+                  double level) {
+  return activate_low(s, ball, 0, det[0], level) + activate_low(s, ball, 1, det[1], level);
+}
+
+Multipatch with_unknowns(Multipatch net, const std::vector<PatchPoints>& points, const std::vector<double>& x) {
+  for (size_t p = 0; p < points.size(); ++p)
+    for (int a = 0; a < static_cast<int>(points[p].free.size()); ++a)
+      if (points[p].free[a] >= 0)
+        for (int d = 0; d < 3; ++d) net.patches[p].control(a, d) = x[3 * points[p].free[a] + d];
+  return net;
+}
+
+void activate_boundary_sides(UntangleSetup& s, const Multipatch& ball) {
+  for (const PatchSide& b : ball.boundary) {
+    const PatchPoints& P = s.points[b.patch];
+    const CheckGrid& G = P.checks[1];
+    const int d = side_direction(b.side);
+    const int m[3] = {static_cast<int>(G.dirs[0].node.size()), static_cast<int>(G.dirs[1].node.size()),
+                      static_cast<int>(G.dirs[2].node.size())};
+    const int e = (d + 1) % 3, f = (d + 2) % 3;
+    for (int j = 0; j < m[f]; ++j)
+      for (int i = 0; i < m[e]; ++i) {
+        int ijk[3];
+        ijk[d] = side_at_end(b.side) ? m[d] - 1 : 0, ijk[e] = i, ijk[f] = j;
+        const int q = ijk[0] + m[0] * (ijk[1] + m[1] * ijk[2]);
+        if (G.ball_det[q] > 0 && !G.is_active[q] && P.in_energy[element_of(P, G, q)]) activate(s, ball, b.patch, 1, q);
+      }
+  }
+}
+
+void measure_checks(const UntangleSetup& s, const SplineEnergy& energy, const double* x,
+                    std::array<std::vector<std::vector<double>>, 2>& det, long& gauss_bad, double& gauss_min,
+                    long& uniform_bad, double& uniform_min) {
+  for (int grid = 0; grid < 2; ++grid) energy.update_check_dets(x, grid, det[grid]);
+  std::tie(gauss_bad, gauss_min) = check_stats(s, 0, det[0]);
+  std::tie(uniform_bad, uniform_min) = check_stats(s, 1, det[1]);
+}
+
+long measure_all(UntangleSetup& s, const Multipatch& net, std::array<std::vector<std::vector<double>>, 2>& det,
+                 long& gauss_bad, double& gauss_min, long& uniform_bad, double& uniform_min) {
+  choose_unknowns(s, net, net, std::vector<char>(s.dofs.count, 1), false);
+  const SplineEnergy all(net, s.points, s.unknowns, s.n, s.anchor, s.anchor_weight);
+  measure_checks(s, all, s.x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+  return all.work();
+}
+
+}  // namespace ballmap::detail

@@ -1,0 +1,201 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ballmap/fit/surface_fit.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "ballmap/fit/boundary_error.h"
+#include "ballmap/fit/bspline_basis.h"
+#include "spline_energy.h"
+
+namespace ballmap {
+
+using namespace detail;
+
+namespace {
+
+// A boundary element off the surface by h/10 (h = cbrt(V_fit / elements)) costs kSurfaceWeight
+// times what a boundary control point moved by h/10 costs in untangle_spline (its anchor weight).
+constexpr double kSurfaceWeight = 10;
+// spline_boundary_error's default sampling.
+constexpr int kSamplesPerElement = 4;
+
+}  // namespace
+
+SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
+                                               const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
+                                               double above, long work_limit) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  UntangleSetup setup = untangle_setup(fit, ball, 0, 0);
+  const std::vector<PatchPoints>& points = setup.points;
+  std::vector<double>& x = setup.x;
+  SplineSurfaceFitResult r;
+  std::array<std::vector<std::vector<double>>, 2> det;
+  long gauss_bad = 0, uniform_bad = 0;
+  double gauss_min = 0, uniform_min = 0;
+  r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+  const BoundaryError before = spline_boundary_error(fit, V, F);
+  r.max_before = r.max_after = before.max_rel, r.rms_before = r.rms_after = before.rms_rel;
+  if (gauss_bad + uniform_bad > 0) {
+    r.seconds = seconds();
+    return r;
+  }
+  // The boundary samples: spline_boundary_error's points (kSamplesPerElement intervals per knot
+  // span of both tangential directions of every boundary side), weighted by the trapezoidal rule on
+  // the sphere's area element.
+  struct Sample {
+    int patch, element;
+    Eigen::Vector3d uvw;
+    double weight;
+  };
+  std::vector<Sample> samples;
+  double area = 0;
+  long boundary_elements = 0;
+  for (const PatchSide& b : ball.boundary) {
+    const PatchPoints& P = points[b.patch];
+    const TensorVolume& B = ball.patches[b.patch];
+    const int d = side_direction(b.side), e = (d + 1) % 3, f = (d + 2) % 3;
+    boundary_elements += static_cast<long>(P.elements[e]) * P.elements[f];
+    std::array<std::vector<double>, 3> t, w;
+    std::array<std::vector<int>, 3> element;
+    for (const int c : {e, f}) {
+      t[c] = sample_parameters(B.bases[c], kSamplesPerElement);
+      const std::vector<double> knots = B.bases[c].breakpoints();
+      for (size_t i = 0; i < t[c].size(); ++i) {
+        w[c].push_back(0.5 * (t[c][std::min(i + 1, t[c].size() - 1)] - t[c][i > 0 ? i - 1 : 0]));
+        element[c].push_back(std::clamp(static_cast<int>(std::upper_bound(knots.begin(), knots.end(), t[c][i]) - knots.begin()) - 1,
+                                        0, P.elements[c] - 1));
+      }
+    }
+    for (size_t j = 0; j < t[f].size(); ++j)
+      for (size_t i = 0; i < t[e].size(); ++i) {
+        Eigen::Vector3d uvw;
+        uvw(d) = side_at_end(b.side) ? B.bases[d].hi() : B.bases[d].lo(), uvw(e) = t[e][i], uvw(f) = t[f][j];
+        const Eigen::Matrix3d J = B.jacobian(uvw);
+        const double weight = J.col(e).cross(J.col(f)).norm() * w[e][i] * w[f][j];
+        int ijk[3];
+        ijk[d] = side_at_end(b.side) ? P.elements[d] - 1 : 0, ijk[e] = element[e][i], ijk[f] = element[f][j];
+        samples.push_back({b.patch, ijk[0] + P.elements[0] * (ijk[1] + P.elements[1] * ijk[2]), uvw, weight});
+        area += weight;
+      }
+  }
+  const SurfaceProjector surface(V, F);
+  const auto boundary_points = [&](const Multipatch& net, const std::vector<size_t>& which) {
+    std::vector<Eigen::Vector3d> y;
+    for (const size_t i : which) y.push_back(net.patches[samples[i].patch].point(samples[i].uvw));
+    return y;
+  };
+  std::vector<size_t> all_samples(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) all_samples[i] = i;
+  // The control points near the boundary elements farther than `above` from the surface are free.
+  std::vector<std::vector<char>> far(points.size());
+  for (size_t p = 0; p < points.size(); ++p) far[p].assign(points[p].in_energy.size(), 0);
+  const std::vector<double> d2 = surface.squared_distances(boundary_points(fit, all_samples));
+  bool any = false;
+  for (size_t i = 0; i < samples.size(); ++i)
+    if (d2[i] > std::pow(above * before.diagonal, 2)) far[samples[i].patch][samples[i].element] = 1, any = true;
+  if (!any) {
+    r.seconds = seconds();
+    return r;
+  }
+  choose_unknowns(setup, fit, fit, near_elements(setup, fit, far, 1), true);
+  std::fill(setup.anchor.begin(), setup.anchor.end(), std::numeric_limits<double>::quiet_NaN());
+  r.free_control_points = setup.unknowns;
+  const double weight = kSurfaceWeight * setup.anchor_weight / (area / static_cast<double>(boundary_elements));
+  std::vector<std::vector<SurfaceSample>> surf(points.size());
+  std::vector<std::pair<int, int>> where;  // (patch, index in surf[patch]) of the samples in the energy
+  std::vector<size_t> used;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Sample& S = samples[i];
+    const TensorVolume& T = fit.patches[S.patch];
+    std::array<int, 3> first{};
+    std::array<Eigen::VectorXd, 3> value;
+    for (int d = 0; d < 3; ++d) {
+      const int span = T.bases[d].span(S.uvw(d));
+      value[d] = T.bases[d].values(span, S.uvw(d));
+      first[d] = span - T.bases[d].degree();
+    }
+    SurfaceSample s;
+    for (int c = 0; c < value[2].size(); ++c)
+      for (int b = 0; b < value[1].size(); ++b)
+        for (int a = 0; a < value[0].size(); ++a)
+          if (const double v = value[0](a) * value[1](b) * value[2](c); v != 0) {
+            s.control.push_back(T.index(first[0] + a, first[1] + b, first[2] + c));
+            s.value.push_back(v);
+          }
+    if (std::none_of(s.control.begin(), s.control.end(), [&](int c) { return points[S.patch].free[c] >= 0; })) continue;
+    s.weight = weight * S.weight;
+    where.emplace_back(S.patch, static_cast<int>(surf[S.patch].size()));
+    surf[S.patch].push_back(std::move(s));
+    used.push_back(i);
+  }
+  r.samples = static_cast<long>(used.size());
+  SplineEnergy energy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
+  energy.set_surface(&surf);
+  activate_low(setup, ball, det, kActiveBelow);
+  activate_boundary_sides(setup, ball);
+  std::vector<double> valid = x;
+  constexpr int kMaxSurfaceSolves = 20, kSurfaceHalvings = 3;
+  constexpr double kSurfaceTolerance = 1e-4;
+  while (r.solves < kMaxSurfaceSolves && r.work + energy.work() < work_limit) {
+    // The targets: the closest surface points of the current boundary.
+    std::vector<Eigen::Vector3d> closest, normal;
+    surface.project(boundary_points(with_unknowns(fit, points, x), used), closest, normal);
+    for (size_t i = 0; i < used.size(); ++i) {
+      SurfaceSample& s = surf[where[i].first][where[i].second];
+      s.target = closest[i], s.normal = normal[i];
+    }
+    const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
+    lbfgs_solve(energy, kBarrierEps, x.data(), work_limit - r.work);
+    ++r.solves;
+    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+    if (gauss_bad + uniform_bad > 0) {
+      // Check points outside the energy folded: they join it, and the step from the valid state is
+      // halved until no check point folds and the energy is below the solve's start (at most
+      // kSurfaceHalvings times; else the solve is undone).
+      const long added = activate_low(setup, ball, det, kActiveBelow);
+      const std::vector<double> tried = x;
+      bool found = false;
+      for (int h = 1; h <= kSurfaceHalvings && !found; ++h) {
+        const double t = std::ldexp(1.0, -h);
+        for (size_t i = 0; i < x.size(); ++i) x[i] = valid[i] + t * (tried[i] - valid[i]);
+        measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+        found = gauss_bad + uniform_bad == 0 && energy.evaluate(x.data(), kBarrierEps, nullptr) < e_before;
+      }
+      if (found) {
+        valid = x;
+        continue;
+      }
+      x = valid;
+      measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      if (added == 0) break;
+      continue;
+    }
+    valid = x;
+    const double e_after = energy.evaluate(x.data(), kBarrierEps, nullptr);
+    if (activate_low(setup, ball, det, kActiveBelow) == 0 && e_before - e_after <= kSurfaceTolerance * e_after) break;
+  }
+  for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
+  r.work += energy.work();
+  Multipatch candidate = with_unknowns(fit, points, valid);
+  const BoundaryError after = spline_boundary_error(candidate, V, F);
+  r.max_after = after.max_rel, r.rms_after = after.rms_rel;
+  SplineQuality q = spline_quality(candidate, ball, reference_volume);
+  if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.uniform.nonpositive == 0) {
+    fit = std::move(candidate);
+    quality = std::move(q);
+    r.improved = true;
+  }
+  r.seconds = seconds();
+  return r;
+}
+
+}  // namespace ballmap
