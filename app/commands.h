@@ -64,6 +64,9 @@ struct FitCommand {
   // diagonal) from the input surface, at most refine_rounds times (0: uniform knots).
   double refine_above = 0.015;
   int refine_rounds = 6;
+  // Pull the valid fit's boundary onto the input surface where it is farther than this (over the
+  // diagonal) from it (fit_boundary_to_surface; 0: off).
+  double surface_above = 0.005;
   std::string knot_lines;  // a fit report whose fit.knot_lines to use instead (no refinement)
   int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report
 };

@@ -28,6 +28,7 @@
 #include "ballmap/fit/spline_fit.h"
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"
+#include "ballmap/fit/surface_fit.h"
 #include "ballmap/io/gismo_xml.h"
 #include "ballmap/io/mfem_nurbs.h"
 #include "ballmap/io/spline_json.h"
@@ -292,6 +293,28 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                  {"solves", i.solves}, {"work", i.work}, {"seconds", i.seconds}};
     }
   }
+  // Boundary fidelity: where the valid fit's boundary is farther than surface_above from the input
+  // surface, the control points nearby pull it onto the surface under the barrier.
+  nlohmann::json surface_fit = nullptr;
+  if (folds == 0 && cmd.surface_above > 0) {
+    const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
+                                                                 : ball_layout(options.layout, options.degree, options.elements);
+    const double volume_error_before = q.volume_error_rel;
+    const double min_scaled_before = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
+    const SplineSurfaceFitResult sf = fit_boundary_to_surface(spline, layout, b.input, surface, volume, q, cmd.surface_above);
+    if (sf.free_control_points > 0) {
+      std::cerr << "[fit         ] surface: " << (sf.improved ? "kept" : "not kept (the boundary error would not fall)")
+                << ": boundary max " << sf.max_before << " -> " << sf.max_after << ", rms " << sf.rms_before << " -> "
+                << sf.rms_after << " of the diagonal, " << sf.free_control_points << " free control points, " << sf.samples
+                << " boundary points, " << sf.solves << " solves, " << sf.work << " point evaluations, " << sf.seconds << " s\n";
+      surface_fit = {{"kept", sf.improved},
+                     {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
+                     {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
+                     {"volume_error_rel_before", volume_error_before}, {"min_scaled_jacobian_before", min_scaled_before},
+                     {"free_control_points", sf.free_control_points}, {"boundary_points", sf.samples},
+                     {"active_points", sf.active_points}, {"solves", sf.solves}, {"work", sf.work}, {"seconds", sf.seconds}};
+    }
+  }
   const BoundaryError e = spline_boundary_error(spline, b.input, surface);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -329,6 +352,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                       {"volume_error_rel", q.volume_error_rel},
                       {"untangle", untangle},
                       {"improve", improve},
+                      {"surface", surface_fit},
                       {"seconds", seconds}};
   char line[256];
   std::snprintf(line, sizeof line,

@@ -99,6 +99,10 @@ int main(int argc, char** argv) {
                     "seven patches: halve the knot spans under boundary elements farther than this fraction of the "
                     "diagonal from the surface (default 0.015; 0: uniform knots)")
         ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--surface-above", fit.surface_above,
+                    "pull the valid fit's boundary onto the input surface where it is farther than this fraction of "
+                    "the diagonal, keeping det J > 0 (default 0.005; 0: off)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--refine-rounds", fit.refine_rounds, "at most this many refinement rounds (default 6)")
         ->check(CLI::Range(0, 8));
   };

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # `make bench`: runs `ballmap map` then `ballmap fit --iga-check 3` on every ../shared/data/tets/*_L.mesh
 # and writes one JSON line per model (the reports plus wall time and peak memory) and Markdown
-# tables: the map and flip repair beside the paper's Table 1, the repair's p95 ratio, the fit. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB]
+# tables: the map and flip repair beside the paper's Table 1, the repair's p95 ratio, the fit. Usage: map_bench.py BALLMAP_EXE DATA_DIR OUT_DIR [--pattern GLOB] [--reuse-maps]
 import argparse
 import glob
 import json
@@ -26,6 +26,9 @@ ap.add_argument("exe")
 ap.add_argument("data")
 ap.add_argument("out")
 ap.add_argument("--pattern", default="*_L.mesh")
+ap.add_argument("--reuse-maps", action="store_true",
+                help="keep the ball meshes and map reports an earlier run left in OUT_DIR (refit only; the map "
+                     "table then repeats that run's figures)")
 args = ap.parse_args()
 
 models = sorted(glob.glob(os.path.join(args.data, "tets", args.pattern)))
@@ -34,26 +37,37 @@ if not models:
     sys.exit(1)
 os.makedirs(args.out, exist_ok=True)
 lines_path = os.path.join(args.out, "map.jsonl")
+if args.reuse_maps and os.path.exists(lines_path):
+    os.replace(lines_path, lines_path + ".previous")  # the reused maps' wall time and memory
 rows = []
 with open(lines_path, "w") as lines:
     for path in models:
         name = os.path.basename(path)[: -len(".mesh")]
         report = os.path.join(args.out, name + ".json")
         log_path = os.path.join(args.out, name + ".log")
-        t0 = time.perf_counter()
-        with open(log_path, "w") as log:
-            child = subprocess.Popen([args.exe, "map", path, "-o", os.path.join(args.out, name + ".vtu"),
-                                      "--report", report, "--svg", os.path.join(args.out, name + "-svg")],
-                                     stdout=subprocess.DEVNULL, stderr=log)
-            _, status, usage = os.wait4(child.pid, 0)  # this child's own peak memory
-        wall = time.perf_counter() - t0
-        peak_mib = usage.ru_maxrss / 1024
-        code = os.waitstatus_to_exitcode(status)
-        if code != 0:
-            err = open(log_path).read().strip()
-            print("%s: ballmap map failed (%d): %s" % (name, code, err[-400:]))
-            rows.append({"model": name, "failed": err[-200:]})
-            continue
+        reused = args.reuse_maps and os.path.exists(report) and os.path.exists(os.path.join(args.out, name + ".vtu"))
+        if reused:
+            previous = {}
+            for line in open(lines_path + ".previous") if os.path.exists(lines_path + ".previous") else []:
+                if json.loads(line).get("model") == name:
+                    previous = json.loads(line)
+            wall, peak_mib = previous.get("wall_seconds", float("nan")), previous.get("peak_rss_mib", float("nan"))
+            open(log_path, "w").write("map reused from an earlier run\n")
+        else:
+            t0 = time.perf_counter()
+            with open(log_path, "w") as log:
+                child = subprocess.Popen([args.exe, "map", path, "-o", os.path.join(args.out, name + ".vtu"),
+                                          "--report", report, "--svg", os.path.join(args.out, name + "-svg")],
+                                         stdout=subprocess.DEVNULL, stderr=log)
+                _, status, usage = os.wait4(child.pid, 0)  # this child's own peak memory
+            wall = time.perf_counter() - t0
+            peak_mib = usage.ru_maxrss / 1024
+            code = os.waitstatus_to_exitcode(status)
+            if code != 0:
+                err = open(log_path).read().strip()
+                print("%s: ballmap map failed (%d): %s" % (name, code, err[-400:]))
+                rows.append({"model": name, "failed": err[-200:]})
+                continue
         r = json.load(open(report))
         # The spline of the inverse map and its Poisson check over three levels (the third by multigrid PCG).
         fit_report = os.path.join(args.out, name + "-fit.json")
@@ -66,12 +80,14 @@ with open(lines_path, "w") as lines:
             r.update(json.load(open(fit_report)))
             r["fit"]["wall_seconds"] = time.perf_counter() - t1
         # The same layout and control points (the OMT fit's knot lines) on the harmonic map: the
-        # paper's promised comparison.
+        # paper's promised comparison, of the fits themselves (no surface pass, which pulls either
+        # fit's boundary onto the surface whatever map it came from; the table takes the OMT fit's
+        # figures from before its surface pass).
         harmonic_report = os.path.join(args.out, name + "-fit-harmonic.json")
         with open(log_path, "a") as log:
             if subprocess.call([args.exe, "fit", os.path.join(args.out, name + ".vtu"), "-o",
                                 os.path.join(args.out, name + "-harmonic.xml"), "--map", "harmonic", "--report",
-                                harmonic_report, "--knot-lines", fit_report], stdout=subprocess.DEVNULL, stderr=log) == 0:
+                                harmonic_report, "--knot-lines", fit_report, "--surface-above", "0"], stdout=subprocess.DEVNULL, stderr=log) == 0:
                 r["fit_harmonic"] = json.load(open(harmonic_report))["fit"]
         r["model"] = name
         r["wall_seconds"] = wall
@@ -145,13 +161,17 @@ for r in rows:
         r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
         f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], before, f["nonpositive_jacobian_points"], l2, h1,
         g.get("seconds", 0), done_when(f, g)))
-md += ["", "Fitting the harmonic map vs the OMT map (same layout and control points).", "",
+md += ["", "Fitting the harmonic map vs the OMT map (same layout and control points; both before the surface pass).", "",
        "| model | boundary rms harmonic / OMT | boundary max harmonic / OMT | volume error harmonic / OMT | min scaled J harmonic / OMT | det J ≤ 0 points harmonic / OMT |",
        "|---|---|---|---|---|---|"]
 for r in rows:
     if "failed" in r or "fit" not in r or "fit_harmonic" not in r:
         continue
-    h, o = r["fit_harmonic"], r["fit"]
+    h, o = r["fit_harmonic"], dict(r["fit"])
+    sp = o.get("surface") or {}
+    if sp.get("kept"):  # the OMT fit as it was before its surface pass
+        for k in ["boundary_rms_error_rel", "boundary_max_error_rel", "volume_error_rel", "min_scaled_jacobian"]:
+            o[k] = sp[k.replace("_rel", "") + "_rel_before" if k.endswith("_rel") else k + "_before"]
     md.append("| %s | %.2e / %.2e | %.2e / %.2e | %.1e / %.1e | %.3f / %.3f | %d / %d |" % (
         r["model"], h["boundary_rms_error_rel"], o["boundary_rms_error_rel"], h["boundary_max_error_rel"],
         o["boundary_max_error_rel"], h["volume_error_rel"], o["volume_error_rel"], h["min_scaled_jacobian"],

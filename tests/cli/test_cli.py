@@ -192,6 +192,19 @@ hfit = json.load(open(harmonic_report)).get("fit", {}) if os.path.exists(harmoni
 expect(code == 0 and hfit.get("map") == "harmonic" and hfit.get("boundary_rms_error_rel") != fit.get("boundary_rms_error_rel")
        and hfit.get("knot_lines") == fit.get("knot_lines") and hfit.get("control_points") == fit.get("control_points"),
        "fit --map harmonic --knot-lines fits the harmonic image on the OMT fit's knot lines: %s" % err.strip()[-200:])
+# Its boundary max error (0.45%) is under the default --surface-above 0.005: no surface pass. With
+# 0.002 the control points near the far elements pull the boundary onto the surface.
+expect(fit.get("surface") is None, "no surface pass where the boundary is within --surface-above: %s" % fit.get("surface"))
+surface_report = os.path.join(work, "fit-surface.json")
+code, out, err = run("fit", ball, "-o", os.path.join(work, "surface.xml"), "--elements", "4", "--surface-above", "0.002",
+                     "--report", surface_report)
+sfit = json.load(open(surface_report)).get("fit", {}) if os.path.exists(surface_report) else {}
+sblock = sfit.get("surface") or {}
+expect(code == 0 and sblock.get("kept") is True and sfit.get("nonpositive_jacobian_points") == 0
+       and sfit.get("boundary_max_error_rel", 1) == sblock.get("boundary_max_error_rel_tried")
+       and sfit.get("boundary_max_error_rel", 1) < fit.get("boundary_max_error_rel", 0)
+       and sfit.get("boundary_rms_error_rel", 1) < fit.get("boundary_rms_error_rel", 0) and "[fit         ] surface: kept" in err,
+       "fit --surface-above 0.002 pulls the boundary closer to the surface with det J > 0: %s" % sblock)
 bad_lines = os.path.join(work, "bad-lines.json")
 open(bad_lines, "w").write(json.dumps({"fit": {"knot_lines": {"axes": [[0, 1], [0, 0.7, 0.5, 1], [0, 1]], "radial": [0, 1]}}}))
 code, out, err = run("fit", ball, "-o", os.path.join(work, "bad-lines.xml"), "--knot-lines", bad_lines)
