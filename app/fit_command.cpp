@@ -303,11 +303,13 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     const double min_scaled_before = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
     const SplineSurfaceFitResult sf = fit_boundary_to_surface(spline, layout, b.input, surface, volume, q, cmd.surface_above);
     if (sf.free_control_points > 0) {
-      std::cerr << "[fit         ] surface: " << (sf.improved ? "kept" : "not kept (the boundary error would not fall)")
+      std::cerr << "[fit         ] surface: "
+                << (sf.improved ? (sf.fallback ? "kept the state with the smallest max" : "kept")
+                                : "not kept (the boundary error would not fall)")
                 << ": boundary max " << sf.max_before << " -> " << sf.max_after << ", rms " << sf.rms_before << " -> "
                 << sf.rms_after << " of the diagonal, " << sf.free_control_points << " free control points, " << sf.samples
                 << " boundary points, " << sf.solves << " solves, " << sf.work << " point evaluations, " << sf.seconds << " s\n";
-      surface_fit = {{"kept", sf.improved},
+      surface_fit = {{"kept", sf.improved}, {"fallback", sf.fallback},
                      {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
                      {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
                      {"volume_error_rel_before", volume_error_before}, {"min_scaled_jacobian_before", min_scaled_before},

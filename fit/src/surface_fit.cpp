@@ -143,16 +143,34 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   activate_low(setup, ball, det, kActiveBelow);
   activate_boundary_sides(setup, ball);
   std::vector<double> valid = x;
+  // The boundary error at the valid states the solves start from, from the samples in the energy
+  // and the fixed distances of the others (the samples are spline_boundary_error's): the state with
+  // the smallest max whose rms is not above the fit's is the fallback if the latest is not kept.
+  double fixed_max2 = 0, fixed_sum2 = 0;
+  {
+    std::vector<char> in_energy(samples.size(), 0);
+    for (const size_t i : used) in_energy[i] = 1;
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (!in_energy[i]) fixed_max2 = std::max(fixed_max2, d2[i]), fixed_sum2 += d2[i];
+  }
+  std::vector<double> best;
+  double best_max = before.max_rel;
   constexpr int kMaxSurfaceSolves = 20, kSurfaceHalvings = 3;
   constexpr double kSurfaceTolerance = 1e-4;
   while (r.solves < kMaxSurfaceSolves && r.work + energy.work() < work_limit) {
     // The targets: the closest surface points of the current boundary.
     std::vector<Eigen::Vector3d> closest, normal;
-    surface.project(boundary_points(with_unknowns(fit, points, x), used), closest, normal);
+    const std::vector<Eigen::Vector3d> y = boundary_points(with_unknowns(fit, points, x), used);
+    surface.project(y, closest, normal);
+    double max2 = fixed_max2, sum2 = fixed_sum2;
     for (size_t i = 0; i < used.size(); ++i) {
       SurfaceSample& s = surf[where[i].first][where[i].second];
       s.target = closest[i], s.normal = normal[i];
+      max2 = std::max(max2, (y[i] - closest[i]).squaredNorm()), sum2 += (y[i] - closest[i]).squaredNorm();
     }
+    const double max_rel = std::sqrt(max2) / before.diagonal;
+    if (max_rel < best_max && std::sqrt(sum2 / static_cast<double>(samples.size())) / before.diagonal <= before.rms_rel)
+      best = x, best_max = max_rel;
     const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
     lbfgs_solve(energy, kBarrierEps, x.data(), work_limit - r.work);
     ++r.solves;
@@ -185,14 +203,21 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   }
   for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
   r.work += energy.work();
-  Multipatch candidate = with_unknowns(fit, points, valid);
-  const BoundaryError after = spline_boundary_error(candidate, V, F);
-  r.max_after = after.max_rel, r.rms_after = after.rms_rel;
-  SplineQuality q = spline_quality(candidate, ball, reference_volume);
-  if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.uniform.nonpositive == 0) {
-    fit = std::move(candidate);
-    quality = std::move(q);
-    r.improved = true;
+  // The latest valid state, else the fallback: written back if its boundary max falls, its rms does
+  // not rise and spline_quality finds det J > 0 everywhere.
+  for (const std::vector<double>* state : {&valid, &best}) {
+    if (state->empty()) continue;
+    Multipatch candidate = with_unknowns(fit, points, *state);
+    const BoundaryError after = spline_boundary_error(candidate, V, F);
+    r.max_after = after.max_rel, r.rms_after = after.rms_rel;
+    SplineQuality q = spline_quality(candidate, ball, reference_volume);
+    if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.uniform.nonpositive == 0) {
+      fit = std::move(candidate);
+      quality = std::move(q);
+      r.improved = true;
+      r.fallback = state == &best;
+      break;
+    }
   }
   r.seconds = seconds();
   return r;

@@ -16,7 +16,8 @@ inline constexpr long kSurfaceWork = 4'000'000'000;
 
 struct SplineSurfaceFitResult {
   bool improved = false;
-  double max_before = 0, max_after = 0, rms_before = 0, rms_after = 0;  // spline_boundary_error's, relative (after: of the state tried)
+  bool fallback = false;  // the state written back is not the latest but the one with the smallest max
+  double max_before = 0, max_after = 0, rms_before = 0, rms_after = 0;  // spline_boundary_error's, relative (after: of the state written back, else the last tried)
   int free_control_points = 0;
   long samples = 0;        // boundary samples in the energy
   long active_points = 0;  // check points in the energy at the end
@@ -45,7 +46,9 @@ struct SplineSurfaceFitResult {
 // folds and E fell, else it is undone. It ends after 20 solves, when a solve lowers E by less than
 // 10⁻⁴ relatively and no point joins, or at work_limit. The latest valid state is written back if
 // spline_boundary_error's max falls, its rms does not rise and spline_quality finds det J > 0
-// at every point; quality is then its. A folded fit, or one whose boundary is within `above`
+// at every point, else on the same terms the valid state a solve started from with the smallest
+// max (a pull onto the surface can lower the rms and raise the max: david_head_L's latest state
+// halves the rms and raises the max 1.21 % -> 1.40 %); quality is then its. A folded fit, or one whose boundary is within `above`
 // everywhere, is left untouched.
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
