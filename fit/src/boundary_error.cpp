@@ -38,10 +38,14 @@ std::vector<Eigen::Vector3d> side_samples(const TensorVolume& V, Side s, int sam
   return uvw;
 }
 
-void check_arguments(const Multipatch& mp, const RowMatrixX3i& F, int samples_per_element) {
+void check_sampling(const Multipatch& mp, int samples_per_element) {
   if (mp.boundary.empty()) throw std::invalid_argument("spline_boundary_error: the multipatch has no boundary side");
-  if (F.rows() == 0) throw std::invalid_argument("spline_boundary_error: no surface triangles");
   if (samples_per_element < 1) throw std::invalid_argument("spline_boundary_error: samples_per_element must be >= 1");
+}
+
+void check_arguments(const Multipatch& mp, const RowMatrixX3i& F, int samples_per_element) {
+  check_sampling(mp, samples_per_element);
+  if (F.rows() == 0) throw std::invalid_argument("spline_boundary_error: no surface triangles");
 }
 
 // The spline points of side_samples over every boundary side of mp, side by side, with their
@@ -131,10 +135,17 @@ std::vector<BoundaryElementError> boundary_element_errors(const Multipatch& mp, 
 BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V, const RowMatrixX3i& F,
                                     int samples_per_element) {
   check_arguments(mp, F, samples_per_element);
+  return spline_boundary_error(mp, SurfaceProjector(V, F), (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(),
+                               samples_per_element);
+}
+
+BoundaryError spline_boundary_error(const Multipatch& mp, const SurfaceProjector& surface, double diagonal,
+                                    int samples_per_element) {
+  check_sampling(mp, samples_per_element);
   std::vector<Eigen::Vector3d> at;
   std::vector<const PatchSide*> side;
   const std::vector<Eigen::Vector3d> x = boundary_points(mp, samples_per_element, &at, &side);
-  const std::vector<double> d2 = SurfaceProjector(V, F).squared_distances(x);
+  const std::vector<double> d2 = surface.squared_distances(x);
   BoundaryError e;
   e.samples = static_cast<long>(x.size());
   double sum = 0;
@@ -146,7 +157,7 @@ BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V,
     }
   }
   e.rms = std::sqrt(sum / static_cast<double>(d2.size()));
-  e.diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  e.diagonal = diagonal;
   e.max_rel = e.max / e.diagonal;
   e.rms_rel = e.rms / e.diagonal;
   return e;

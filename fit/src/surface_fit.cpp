@@ -42,7 +42,8 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   long gauss_bad = 0, uniform_bad = 0;
   double gauss_min = 0, uniform_min = 0;
   r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, uniform_bad, uniform_min);
-  const BoundaryError before = spline_boundary_error(fit, V, F);
+  const SurfaceProjector surface(V, F);
+  const BoundaryError before = spline_boundary_error(fit, surface, (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm());
   r.max_before = r.max_after = before.max_rel, r.rms_before = r.rms_after = before.rms_rel;
   if (gauss_bad + uniform_bad > 0) {
     r.seconds = seconds();
@@ -87,7 +88,6 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
         area += weight;
       }
   }
-  const SurfaceProjector surface(V, F);
   const auto boundary_points = [&](const Multipatch& net, const std::vector<size_t>& which) {
     std::vector<Eigen::Vector3d> y;
     for (const size_t i : which) y.push_back(net.patches[samples[i].patch].point(samples[i].uvw));
@@ -208,7 +208,7 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   for (const std::vector<double>* state : {&valid, &best}) {
     if (state->empty()) continue;
     Multipatch candidate = with_unknowns(fit, points, *state);
-    const BoundaryError after = spline_boundary_error(candidate, V, F);
+    const BoundaryError after = spline_boundary_error(candidate, surface, before.diagonal);
     r.max_after = after.max_rel, r.rms_after = after.rms_rel;
     SplineQuality q = spline_quality(candidate, ball, reference_volume);
     if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.uniform.nonpositive == 0) {

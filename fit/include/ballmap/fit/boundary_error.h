@@ -49,6 +49,10 @@ struct BoundaryError {
 // F is empty or samples_per_element < 1.
 BoundaryError spline_boundary_error(const Multipatch& mp, const RowMatrixX3d& V, const RowMatrixX3i& F,
                                     int samples_per_element = 4);
+// The same against a surface already in a projector (diagonal: its bounding-box diagonal), for
+// repeated measurements.
+BoundaryError spline_boundary_error(const Multipatch& mp, const SurfaceProjector& surface, double diagonal,
+                                    int samples_per_element = 4);
 
 // The largest distance to the surface on each boundary element: for every side of mp.boundary and
 // every pair of knot spans [lo, hi] of its two tangential directions (increasing order), over the
