@@ -162,12 +162,13 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   options.degree = cmd.degree;
   options.elements = cmd.elements;
   options.smoothing = cmd.smoothing;
-  // Fit at the requested smoothing; where det J <= 0 at some Gauss or uniform point of
+  // Fit at the requested smoothing; where det J <= 0 at some Gauss point or det J node of
   // spline_quality, untangle the control points near the folds (the interior ones first, then
   // the boundary ones near folds that come with the fitted boundary surface, anchored; at most
   // kUntangleWork point evaluations; the boundary error is measured after). Only if that leaves
-  // folds, refit with a √10x stronger curvature penalty (up to 100x) and untangle again; keep the
-  // first attempt with the fewest such points.
+  // folds (or the certificate finds det J <= 0 between the nodes: SplineQuality::folds), refit
+  // with a √10x stronger curvature penalty (up to 100x) and untangle again; keep the first
+  // attempt with the fewest folds.
   constexpr int kAttempts = 5;
   const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
   Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
@@ -247,24 +248,27 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       }
       SplineQuality sq = spline_quality(m, ball, volume);
       tried.push_back(options.smoothing);
-      const long fitted = sq.gauss.nonpositive + sq.uniform.nonpositive;
-      long after = fitted;
+      const long fitted = sq.gauss.nonpositive + sq.nodes.nonpositive;
+      long after = sq.folds();
       nlohmann::json u_json = nullptr;
       if (fitted > 0) {
         std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
         const SplineUntangleResult u = untangle_spline(m, ball);
         sq = spline_quality(m, ball, volume);
-        after = sq.gauss.nonpositive + sq.uniform.nonpositive;
-        std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << after << " points, " << u.active_set_updates
+        after = sq.folds();
+        std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << sq.gauss.nonpositive + sq.nodes.nonpositive << " points, " << u.active_set_updates
                   << " active-set updates, " << u.rounds << " rounds (last: " << u.free_control_points << " free control points, " << u.active_points << " check points in the energy), "
                   << u.boundary_moved << " boundary control points moved (at most " << u.boundary_max_move / diagonal << " of the diagonal), " << u.work << " point evaluations, " << u.seconds << " s\n";
-        u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", after},
+        u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", sq.gauss.nonpositive + sq.nodes.nonpositive},
                   {"success", u.success},         {"active_set_updates", u.active_set_updates},
                   {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
                   {"rounds", u.rounds},           {"free_control_points", u.free_control_points},
                   {"boundary_control_points_moved", u.boundary_moved}, {"boundary_max_move_rel", u.boundary_max_move / diagonal},
                   {"work", u.work}, {"seconds", u.seconds}};
       }
+      if (after > 0 && sq.gauss.nonpositive + sq.nodes.nonpositive == 0)
+        std::cerr << "[fit         ] det J <= 0 between the nodes on " << after << " elements (certificate) with smoothing "
+                  << options.smoothing << "\n";
       if (first || after < folds) {
         spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
         used = knots, dropped = pass == 1, first = false;
@@ -300,7 +304,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
                                                                  : ball_layout(options.layout, options.degree, options.elements);
     const double volume_error_before = q.volume_error_rel;
-    const double min_scaled_before = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
+    const double min_scaled_before = std::min(q.gauss.min_scaled, q.nodes.min_scaled);
     const SplineSurfaceFitResult sf = fit_boundary_to_surface(spline, layout, b.input, surface, volume, q, cmd.surface_above);
     if (sf.free_control_points > 0) {
       std::cerr << "[fit         ] surface: "
@@ -337,11 +341,17 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                       {"samples_outside_ball_mesh", stats.outside},
                       {"sample_rms_error_rel", stats.rms_residual_rel},
                       {"sample_max_error_rel", stats.max_residual_rel},
-                      {"min_det_j", std::min(q.gauss.min_det, q.uniform.min_det)},
-                      {"min_scaled_jacobian", std::min(q.gauss.min_scaled, q.uniform.min_scaled)},
+                      {"min_det_j", std::min(q.gauss.min_det, q.nodes.min_det)},
+                      {"min_scaled_jacobian", std::min(q.gauss.min_scaled, q.nodes.min_scaled)},
                       {"mean_scaled_jacobian", q.gauss.mean_scaled},
-                      {"nonpositive_jacobian_points", q.gauss.nonpositive + q.uniform.nonpositive},
-                      {"jacobian_points", q.gauss.points + q.uniform.points},
+                      {"nonpositive_jacobian_points", q.gauss.nonpositive + q.nodes.nonpositive},
+                      {"jacobian_points", q.gauss.points + q.nodes.points},
+                      {"jacobian_certificate",
+                       {{"elements", q.certificate.elements},
+                        {"certified", q.certificate.certified},
+                        {"negative", q.certificate.negative},
+                        {"uncertain", q.certificate.uncertain},
+                        {"min_det_j_lower_bound", q.certificate.lower_bound}}},
                       {"det_j_ratio_cv", q.det_ratio_cv},
                       {"boundary_rms_error_rel", e.rms_rel},
                       {"boundary_max_error_rel", e.max_rel},
@@ -369,9 +379,18 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                 e.max_side.patch, side_name(e.max_side.side).c_str(), e.max_uvw.x(), e.max_uvw.y(), e.max_uvw.z(),
                 e.max_point.x(), e.max_point.y(), e.max_point.z());
   std::cerr << line << "\n";
+  std::cerr << "[fit         ] det J certificate: positive proved on " << q.certificate.certified << " of "
+            << q.certificate.elements << " elements (" << q.certificate.negative << " negative, " << q.certificate.uncertain
+            << " uncertain), det J >= " << q.certificate.lower_bound << "\n";
   if (j["nonpositive_jacobian_points"].get<long>() > 0)
     std::cerr << "warning: det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "
               << j["jacobian_points"].get<long>() << " sampled points: the spline is not a valid IGA geometry\n";
+  else if (q.certificate.negative > 0)
+    std::cerr << "warning: det J <= 0 between the sampled points on " << q.certificate.negative << " of "
+              << q.certificate.elements << " elements: the spline is not a valid IGA geometry\n";
+  else if (q.certificate.uncertain > 0)
+    std::cerr << "warning: det J > 0 is not proved on " << q.certificate.uncertain << " of " << q.certificate.elements
+              << " elements (det J > 0 at every sampled point)\n";
 
   write_gismo_xml(cmd.out, spline);
   std::cerr << "wrote " << cmd.out << "\n";

@@ -136,7 +136,7 @@ md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction,
 def done_when(f, g):
     """The issue's criteria this fit misses (empty: all met)."""
     missed = []
-    if f["nonpositive_jacobian_points"] > 0:
+    if f["nonpositive_jacobian_points"] > 0 or f["jacobian_certificate"]["negative"] > 0:
         missed.append("det J")
     if f["boundary_rms_error_rel"] > 0.005:
         missed.append("rms")

@@ -8,6 +8,7 @@ add_library(ballmap_fit STATIC
   src/gauss_legendre.cpp
   src/interpolate.cpp
   src/jacobian_stats.cpp
+  src/jacobian_certificate.cpp  # det J > 0 proved per element (Bernstein coefficients)
   src/cubed_sphere.cpp
   src/boundary_error.cpp
   src/boundary_refinement.cpp  # error-driven knot lines of the seven-patch layout

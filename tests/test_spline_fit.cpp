@@ -141,10 +141,10 @@ TEST(SplineFit, InverseMapOfIdentityAndAffineSource) {
 
   const SplineQuality q = spline_quality(id, ball_layout(BallLayout::seven, 3, 4), total_volume(ball));
   std::printf("identity quality: min det %.3e, min scaled %.3f mean %.3f, volume error %.2e, det ratio cv %.2e\n",
-              q.gauss.min_det, q.uniform.min_scaled, q.uniform.mean_scaled, q.volume_error_rel, q.det_ratio_cv);
+              q.gauss.min_det, q.nodes.min_scaled, q.nodes.mean_scaled, q.volume_error_rel, q.det_ratio_cv);
   EXPECT_EQ(q.gauss.nonpositive, 0);
-  EXPECT_EQ(q.uniform.nonpositive, 0);
-  EXPECT_GT(q.uniform.min_scaled, 0.3);
+  EXPECT_EQ(q.nodes.nonpositive, 0);
+  EXPECT_GT(q.nodes.min_scaled, 0.3);
   // The samples between polyhedron and sphere are projected onto the polyhedron: the volume lies
   // between the polyhedron's and the ball's.
   const double ball_volume = 4 * std::numbers::pi / 3;
@@ -169,21 +169,27 @@ TEST(SplineQuality, ExactBallFitAndAFoldedPatch) {
   const double volume = 4 * std::numbers::pi / 3;
   const SplineQuality q = spline_quality(fit, ball, volume);
   std::printf("exact ball fit: volume error %.2e, det ratio cv %.2e, min scaled %.3f\n", q.volume_error_rel, q.det_ratio_cv,
-              q.uniform.min_scaled);
+              q.nodes.min_scaled);
   EXPECT_LT(std::abs(q.volume_error_rel), 1e-5);
   EXPECT_LT(q.det_ratio_cv, 1e-3);
   EXPECT_EQ(q.gauss.nonpositive, 0);
   EXPECT_EQ(q.gauss.points, 7L * 4 * 4 * 4 * 125);  // 3p/2 + 1 = 5 points per element direction
-  EXPECT_EQ(q.uniform.points, 7L * 33 * 33 * 33);    // 8 per element + 1 per direction
-  EXPECT_GT(q.uniform.min_scaled, 0.5);
-  EXPECT_LE(q.uniform.mean_scaled, 1);
+  EXPECT_EQ(q.nodes.points, 7L * 33 * 33 * 33);    // 3p - 1 = 8 intervals per element + 1 per direction
+  EXPECT_GT(q.nodes.min_scaled, 0.5);
+  EXPECT_LE(q.nodes.mean_scaled, 1);
+  EXPECT_TRUE(q.certificate.positive());
+  EXPECT_EQ(q.certificate.elements, 7L * 4 * 4 * 4);
+  EXPECT_GT(q.certificate.lower_bound, 0);
+  EXPECT_LE(q.certificate.lower_bound, std::min(q.gauss.min_det, q.nodes.min_det));
   // Mirroring the inner cube inverts it: all its points count as non-positive, and the spline
   // solid's signed volume loses twice the cube's.
   fit.patches[0].control.col(0) *= -1;
   const SplineQuality folded = spline_quality(fit, ball, volume);
   EXPECT_EQ(folded.gauss.nonpositive, 4 * 4 * 4 * 125);
-  EXPECT_EQ(folded.uniform.nonpositive, 33 * 33 * 33);
-  EXPECT_NEAR(folded.uniform.min_scaled, -1, 1e-12);  // the cube's Jacobian is a scaled reflection
+  EXPECT_EQ(folded.nodes.nonpositive, 33 * 33 * 33);
+  EXPECT_NEAR(folded.nodes.min_scaled, -1, 1e-12);  // the cube's Jacobian is a scaled reflection
+  EXPECT_EQ(folded.certificate.negative, 4 * 4 * 4);
+  EXPECT_EQ(folded.certificate.certified, 6 * 4 * 4 * 4);
   EXPECT_NEAR(folded.gauss.volume, volume - 2, 1e-5);  // the inner cube [-1/2, 1/2]³ has volume 1
   EXPECT_GT(folded.det_ratio_cv, 0.5);
 }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // untangle_spline: the analytic gradient of its energy against finite differences, a folded
-// seven-patch ball made valid with its boundary and interfaces kept, a fold that only the uniform
-// sample sees repaired on both samples, a deep fold repaired locally, a fold of the boundary
+// seven-patch ball made valid with its boundary and interfaces kept, a fold that only the det J
+// nodes see repaired on both grids, a deep fold repaired locally, a fold of the boundary
 // surface repaired by moving boundary control points near it, the same stopped at a work limit
 // the same way every time, a valid one left untouched;
 // improve_spline raising a nearly collapsed spot and leaving folded and good splines alone.
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ballmap/fit/cubed_sphere.h"
+#include "ballmap/fit/jacobian_certificate.h"
 #include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/multipatch_dofs.h"
 #include "ballmap/fit/spline_quality.h"
@@ -30,7 +31,7 @@ Multipatch folded_ball() {
 
 // The exact ball with the control point of shell patch 1 next to the sphere (w = count - 2) pushed
 // 1.6 times their distance beyond its boundary neighbour: det J < 0 on the sphere between the Gauss
-// points, at uniform points only.
+// points, at det J nodes only.
 Multipatch folded_at_sphere() {
   Multipatch mp = cubed_sphere_ball(3, 3);
   TensorVolume& shell = mp.patches[1];
@@ -67,13 +68,14 @@ void expect_same_controls(const Multipatch& a, const Multipatch& b) {
   for (size_t p = 0; p < a.patches.size(); ++p) EXPECT_TRUE(a.patches[p].control == b.patches[p].control) << "patch " << p;
 }
 
-// uniform: 0, the Gauss points only; else also every point of the uniform³ grid of each patch.
-void expect_gradient_matches_finite_differences(int uniform) {
+// node_intervals: 0, the Gauss points only; else also every jacobian_nodes point of that many
+// intervals per element.
+void expect_gradient_matches_finite_differences(int node_intervals) {
   const Multipatch ball = cubed_sphere_ball(3, 3);
   Multipatch fit = folded_ball();
   const double eps = 0.3;  // regularized: finite also where det J < 0
   Eigen::VectorXd gradient;
-  spline_untangle_energy(fit, ball, eps, uniform, &gradient);
+  spline_untangle_energy(fit, ball, eps, node_intervals, &gradient);
   const MultipatchDofs dofs = number_dofs(fit);
   std::vector<int> unknown_dof;  // unknown -> global dof
   for (int g = 0; g < dofs.count; ++g)
@@ -96,8 +98,8 @@ void expect_gradient_matches_finite_differences(int uniform) {
     const int u = static_cast<int>(std::lower_bound(unknown_dof.begin(), unknown_dof.end(), g) - unknown_dof.begin());
     ASSERT_EQ(unknown_dof[u], g);
     for (int d = 0; d < 3; ++d) {
-      const double fd = (spline_untangle_energy(shifted(g, d, h), ball, eps, uniform, nullptr) -
-                         spline_untangle_energy(shifted(g, d, -h), ball, eps, uniform, nullptr)) /
+      const double fd = (spline_untangle_energy(shifted(g, d, h), ball, eps, node_intervals, nullptr) -
+                         spline_untangle_energy(shifted(g, d, -h), ball, eps, node_intervals, nullptr)) /
                         (2 * h);
       EXPECT_NEAR(gradient(3 * u + d), fd, 1e-6 * scale) << "dof " << g << " coordinate " << d;
     }
@@ -106,12 +108,12 @@ void expect_gradient_matches_finite_differences(int uniform) {
 
 TEST(SplineUntangle, GradientMatchesFiniteDifferences) { expect_gradient_matches_finite_differences(0); }
 
-TEST(SplineUntangle, GradientWithUniformPointsMatchesFiniteDifferences) {
+TEST(SplineUntangle, GradientWithNodesMatchesFiniteDifferences) {
   const Multipatch ball = cubed_sphere_ball(3, 3);
-  // The energy grows by the uniform points' terms.
-  EXPECT_GT(spline_untangle_energy(folded_ball(), ball, 0.3, 7, nullptr),
+  // The energy grows by the nodes' terms.
+  EXPECT_GT(spline_untangle_energy(folded_ball(), ball, 0.3, 2, nullptr),
             spline_untangle_energy(folded_ball(), ball, 0.3, 0, nullptr));
-  expect_gradient_matches_finite_differences(7);
+  expect_gradient_matches_finite_differences(2);
 }
 
 TEST(SplineUntangle, UnfoldsAndKeepsBoundaryAndInterfaces) {
@@ -127,33 +129,35 @@ TEST(SplineUntangle, UnfoldsAndKeepsBoundaryAndInterfaces) {
   EXPECT_GT(r.min_det_after, 0);
   EXPECT_GT(r.lbfgs_iterations, 0);
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  EXPECT_EQ(uniform_jacobian_stats(fit, 25).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(fit).positive());  // between the nodes too
   expect_boundary_kept(fit, before);
   EXPECT_EQ(build_multipatch(fit.patches, 0).interfaces.size(), 18u);
 }
 
 // A fold that spline_quality's defaults (degree 3, 3 elements: 5³ Gauss points per element, 25³
-// uniform points per patch) find on the uniform sample only: det J > 0 at every Gauss point, so an
+// det J nodes per patch) find at the nodes only: det J > 0 at every Gauss point, so an
 // untangling over the Gauss points alone leaves it.
-TEST(SplineUntangle, UnfoldsWhatOnlyTheUniformSampleSees) {
+TEST(SplineUntangle, UnfoldsWhatOnlyTheNodesSee) {
   const Multipatch ball = cubed_sphere_ball(3, 3);
   Multipatch fit = folded_at_sphere();
   const Multipatch before = fit;
   ASSERT_EQ(gauss_jacobian_stats(fit, 4).nonpositive, 0);
   ASSERT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  ASSERT_GT(uniform_jacobian_stats(fit, 25).nonpositive, 0);
+  ASSERT_GT(node_jacobian_stats(fit).nonpositive, 0);
   const SplineUntangleResult r = untangle_spline(fit, ball);
   EXPECT_EQ(r.nonpositive_before, 0);
-  EXPECT_EQ(r.uniform_points, 7L * 25 * 25 * 25);
-  EXPECT_EQ(r.uniform_nonpositive_before, uniform_jacobian_stats(before, 25).nonpositive);
-  EXPECT_LT(r.min_uniform_det_before, 0);
+  EXPECT_EQ(r.node_points, 7L * 25 * 25 * 25);
+  EXPECT_EQ(r.node_nonpositive_before, node_jacobian_stats(before).nonpositive);
+  EXPECT_LT(r.min_node_det_before, 0);
   EXPECT_TRUE(r.success);
   EXPECT_GT(r.active_points, 0);
   EXPECT_EQ(r.nonpositive_after, 0);
-  EXPECT_EQ(r.uniform_nonpositive_after, 0);
-  EXPECT_GT(r.min_uniform_det_after, 0);
+  EXPECT_EQ(r.node_nonpositive_after, 0);
+  EXPECT_GT(r.min_node_det_after, 0);
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  EXPECT_EQ(uniform_jacobian_stats(fit, 25).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(fit).positive());  // between the nodes too
   expect_boundary_kept(fit, before);
 }
 
@@ -170,7 +174,8 @@ TEST(SplineUntangle, UnfoldsLocallyAndKeepsTheRestOfTheNet) {
   EXPECT_TRUE(r.success);
   EXPECT_EQ(r.rounds, 1);
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(fit).positive());  // between the nodes too
   const MultipatchDofs dofs = number_dofs(ball);
   long interior = 0;
   for (int g = 0; g < dofs.count; ++g) interior += !dofs.on_boundary[g];
@@ -188,7 +193,7 @@ TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
   double push = 0;
   Multipatch fit = folded_boundary_surface(ball, &push);
   const Multipatch before = fit;
-  ASSERT_GT(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  ASSERT_GT(node_jacobian_stats(fit).nonpositive, 0);
   const SplineUntangleResult r = untangle_spline(fit, ball);
   EXPECT_TRUE(r.success);
   EXPECT_GE(r.rounds, 2);  // the interior round alone cannot
@@ -196,7 +201,8 @@ TEST(SplineUntangle, UnfoldsTheBoundarySurfaceLocally) {
   EXPECT_GT(r.boundary_max_move, 0);
   EXPECT_LT(r.boundary_max_move, push);
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(fit).positive());  // between the nodes too
   const MultipatchDofs dofs = number_dofs(ball);
   for (size_t p = 0; p < fit.patches.size(); ++p) {
     if (p == 1) continue;
@@ -237,7 +243,7 @@ TEST(SplineUntangle, LeavesAValidSplineUntouched) {
   EXPECT_TRUE(r.success);
   EXPECT_EQ(r.nonpositive_before, 0);
   EXPECT_EQ(r.nonpositive_after, 0);
-  EXPECT_EQ(r.uniform_nonpositive_before, 0);
+  EXPECT_EQ(r.node_nonpositive_before, 0);
   EXPECT_EQ(r.lbfgs_iterations, 0);
   EXPECT_NEAR(r.min_det_before, 1, 0.5);  // D is relative: about 1 on the exact ball
   expect_same_controls(fit, ball);
@@ -266,7 +272,8 @@ TEST(SplineImprove, RaisesTheSmallestVolumeRatioLocally) {
   EXPECT_GT(r.min_det_after, 0.5);
   EXPECT_GE(r.min_scaled_after, r.min_scaled_before);
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  EXPECT_EQ(uniform_jacobian_stats(fit, 65).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(fit).positive());  // between the nodes too
   EXPECT_EQ(quality.gauss.min_scaled, spline_quality(fit, ball, 1).gauss.min_scaled);  // the returned state's
   for (size_t p = 1; p < fit.patches.size(); ++p) EXPECT_TRUE(fit.patches[p].control == before.patches[p].control) << "patch " << p;
   EXPECT_FALSE(fit.patches[0].control == before.patches[0].control);

@@ -8,6 +8,7 @@
 
 #include "ballmap/fit/boundary_error.h"
 #include "ballmap/fit/cubed_sphere.h"
+#include "ballmap/fit/jacobian_certificate.h"
 #include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/surface_fit.h"
@@ -40,7 +41,7 @@ TEST(SurfaceFit, PullsABumpBackOntoTheSurface) {
   Multipatch fit = bumped_ball(0.15);
   const Multipatch before = fit;
   SplineQuality quality = spline_quality(fit, ball, kBallVolume);
-  ASSERT_EQ(quality.gauss.nonpositive + quality.uniform.nonpositive, 0);
+  ASSERT_EQ(quality.gauss.nonpositive + quality.nodes.nonpositive, 0);
   const SplineSurfaceFitResult r = fit_boundary_to_surface(fit, ball, V, F, kBallVolume, quality, 0.002);
   ASSERT_GT(r.max_before, 0.015);  // of the diagonal 2 (measured: 0.020)
   EXPECT_TRUE(r.improved);
@@ -51,7 +52,8 @@ TEST(SurfaceFit, PullsABumpBackOntoTheSurface) {
   EXPECT_GT(r.solves, 0);
   // Valid where spline_quality samples, and the returned quality is the new spline's.
   EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  EXPECT_EQ(uniform_jacobian_stats(fit, 33).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(fit).positive());  // between the nodes too
   EXPECT_EQ(quality.gauss.min_scaled, spline_quality(fit, ball, kBallVolume).gauss.min_scaled);
   // Only control points near the bump move: shell patch 2, on the other side of the ball, keeps
   // every one.
@@ -77,7 +79,7 @@ TEST(SurfaceFit, LeavesASplineOnTheSurfaceAndAFoldedOneUntouched) {
   cube.control.row(cube.index(3, 3, 3)) += Eigen::RowVector3d(1.5, 0.5, 0.4);
   const Multipatch folded_before = folded;
   SplineQuality folded_quality = spline_quality(folded, ball, kBallVolume);
-  ASSERT_GT(folded_quality.gauss.nonpositive + folded_quality.uniform.nonpositive, 0);
+  ASSERT_GT(folded_quality.gauss.nonpositive + folded_quality.nodes.nonpositive, 0);
   EXPECT_FALSE(fit_boundary_to_surface(folded, ball, V, F, kBallVolume, folded_quality, 0.002).improved);
   expect_same_controls(folded, folded_before);
 }

@@ -2,6 +2,8 @@
 #include "ballmap/fit/jacobian_stats.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -54,24 +56,33 @@ JacobianStats gauss_jacobian_stats(const Multipatch& mp, int n) {
   return acc.result();
 }
 
-std::vector<double> uniform_sample_parameters(const BSplineBasis& basis, int m) {
-  if (m < 2) throw std::invalid_argument("uniform Jacobian sample: " + std::to_string(m) + " points per direction (need >= 2)");
-  std::vector<double> t(m);
-  for (int i = 0; i < m; ++i) t[i] = basis.lo() + (basis.hi() - basis.lo()) * i / (m - 1);
+std::vector<double> jacobian_nodes(const BSplineBasis& basis, int intervals) {
+  if (intervals < 0) throw std::invalid_argument("Jacobian nodes: " + std::to_string(intervals) + " intervals per element (need >= 0)");
+  const int q = intervals > 0 ? intervals : 3 * basis.degree() - 1;
+  const std::vector<double> b = basis.breakpoints();
+  std::vector<double> t{b.front()};
+  for (size_t e = 0; e + 1 < b.size(); ++e) {
+    for (int i = 1; i < q; ++i) t.push_back(b[e] + (b[e + 1] - b[e]) * 0.5 * (1 - std::cos(M_PI * i / q)));
+    t.push_back(b[e + 1]);
+  }
   return t;
 }
 
-JacobianStats uniform_jacobian_stats(const Multipatch& mp, int m) {
+JacobianStats node_jacobian_stats(const Multipatch& mp, int intervals) {
   JacobianAccumulator acc;
+  // The trapezoidal weights of the nodes of one direction.
+  const auto trapezoid = [](const std::vector<double>& t) {
+    std::vector<double> w(t.size());
+    for (size_t i = 0; i < t.size(); ++i) w[i] = 0.5 * (t[std::min(i + 1, t.size() - 1)] - t[i > 0 ? i - 1 : 0]);
+    return w;
+  };
   for (const TensorVolume& V : mp.patches) {
-    double parameter_volume = 1;
-    for (const BSplineBasis& b : V.bases) parameter_volume *= b.hi() - b.lo();
-    const double w = parameter_volume / (static_cast<double>(m) * m * m);
-    const std::vector<double> u = uniform_sample_parameters(V.bases[0], m), v = uniform_sample_parameters(V.bases[1], m),
-                              s = uniform_sample_parameters(V.bases[2], m);
-    for (int k = 0; k < m; ++k)
-      for (int j = 0; j < m; ++j)
-        for (int i = 0; i < m; ++i) acc.add(V.jacobian(Eigen::Vector3d(u[i], v[j], s[k])), w);
+    std::array<std::vector<double>, 3> t, w;
+    for (int d = 0; d < 3; ++d) t[d] = jacobian_nodes(V.bases[d], intervals), w[d] = trapezoid(t[d]);
+    for (size_t k = 0; k < t[2].size(); ++k)
+      for (size_t j = 0; j < t[1].size(); ++j)
+        for (size_t i = 0; i < t[0].size(); ++i)
+          acc.add(V.jacobian(Eigen::Vector3d(t[0][i], t[1][j], t[2][k])), w[0][i] * w[1][j] * w[2][k]);
   }
   return acc.result();
 }

@@ -22,7 +22,7 @@ namespace ballmap::detail {
 
 namespace {
 
-constexpr int kMaxLbfgsIterations = 100;  // per solve: the uniform sample is checked after each
+constexpr int kMaxLbfgsIterations = 100;  // per solve: the check grids are evaluated after each
 
 constexpr double kTheta = 0.8;
 
@@ -416,10 +416,9 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
   for (int p = 0; p < n_patches; ++p)
     if (!same_bases(fit.patches[p], ball.patches[p]))
       throw std::invalid_argument("untangle spline: patch " + std::to_string(p) + " of the fit and the ball differ in bases");
-  // The defaults of spline_quality: 3p/2 + 1 Gauss points per element, 8 uniform points per element + 1.
+  // The defaults of spline_quality: 3p/2 + 1 Gauss points per element, its det J interpolation nodes.
   const BSplineBasis& b0 = fit.patches[0].bases[0];
   if (n <= 0) n = (3 * b0.degree()) / 2 + 1;
-  if (m <= 0) m = 8 * static_cast<int>(b0.breakpoints().size() - 1) + 1;
   UntangleSetup s;
   for (const BSplineBasis& b : fit.patches[0].bases) s.n = std::max(s.n, b.degree() + 1);
   s.dofs = number_dofs(fit);
@@ -449,7 +448,7 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
     for (int d = 0; d < 3; ++d) {
       const BSplineBasis& basis = fit.patches[p].bases[d];
       P.checks[0].dirs[d] = gauss_table(basis, n);
-      P.checks[1].dirs[d] = direction_table(basis, uniform_sample_parameters(basis, m), {});
+      P.checks[1].dirs[d] = direction_table(basis, jacobian_nodes(basis, m), {});
     }
     P.checks[0].may_activate = n != s.n;
     for (CheckGrid& G : P.checks) {
@@ -616,17 +615,17 @@ void activate_boundary_sides(UntangleSetup& s, const Multipatch& ball) {
 
 void measure_checks(const UntangleSetup& s, const SplineEnergy& energy, const double* x,
                     std::array<std::vector<std::vector<double>>, 2>& det, long& gauss_bad, double& gauss_min,
-                    long& uniform_bad, double& uniform_min) {
+                    long& node_bad, double& node_min) {
   for (int grid = 0; grid < 2; ++grid) energy.update_check_dets(x, grid, det[grid]);
   std::tie(gauss_bad, gauss_min) = check_stats(s, 0, det[0]);
-  std::tie(uniform_bad, uniform_min) = check_stats(s, 1, det[1]);
+  std::tie(node_bad, node_min) = check_stats(s, 1, det[1]);
 }
 
 long measure_all(UntangleSetup& s, const Multipatch& net, std::array<std::vector<std::vector<double>>, 2>& det,
-                 long& gauss_bad, double& gauss_min, long& uniform_bad, double& uniform_min) {
+                 long& gauss_bad, double& gauss_min, long& node_bad, double& node_min) {
   choose_unknowns(s, net, net, std::vector<char>(s.dofs.count, 1), false);
   const SplineEnergy all(net, s.points, s.unknowns, s.n, s.anchor, s.anchor_weight);
-  measure_checks(s, all, s.x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+  measure_checks(s, all, s.x.data(), det, gauss_bad, gauss_min, node_bad, node_min);
   return all.work();
 }
 

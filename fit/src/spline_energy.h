@@ -27,7 +27,7 @@ constexpr double kActiveBelow = 0.05;
 
 // Nodes of one direction of a patch (ascending) and the basis functions nonzero there.
 struct DirectionTable {
-  std::vector<double> node, weight;  // nodes; weight: the Gauss weights (empty for the uniform sample)
+  std::vector<double> node, weight;  // nodes; weight: the Gauss weights (empty for the det J nodes)
   std::vector<int> first;            // nodes: index of the first nonzero function (span - p)
   std::vector<int> element;          // nodes: index of the element (knot span of nonzero length) holding the node
   std::vector<double> length;        // nodes: the length of that element
@@ -51,7 +51,7 @@ void node_gradients(const TensorVolume& V, const std::array<DirectionTable, 3>& 
                     std::vector<Eigen::Vector3d>& gradient, std::vector<int>& control);
 
 // A tensor grid of points of one patch where det J is checked (spline_quality's Gauss points or
-// its uniform sample) and which of them are in the energy.
+// its det J interpolation nodes) and which of them are in the energy.
 struct CheckGrid {
   std::array<DirectionTable, 3> dirs;
   std::vector<double> ball_det;  // points (u fastest): det J_ball
@@ -59,7 +59,7 @@ struct CheckGrid {
   bool may_activate = true;      // false for Gauss points the energy already has
 };
 
-// A check point in the energy: its grid (0: Gauss, 1: uniform) and index there (u fastest), its
+// A check point in the energy: its grid (0: Gauss, 1: det J nodes) and index there (u fastest), its
 // J_ball⁻¹ c and its weight.
 struct ActivePoint {
   int grid = 0, point = 0;
@@ -73,7 +73,7 @@ struct PatchPoints {
   std::array<DirectionTable, 3> dirs;
   std::vector<Eigen::Matrix3d> normalize;  // points: J_ball⁻¹ c, so J = J_fit · normalize
   std::vector<double> weight;              // points: w_g det J_ball
-  std::array<CheckGrid, 2> checks;         // spline_quality's Gauss points, its uniform sample
+  std::array<CheckGrid, 2> checks;         // spline_quality's Gauss points, its det J nodes
   std::vector<ActivePoint> active;         // the check points in the energy
   std::vector<int> free;                   // control index -> unknown (free dof) or -1 (fixed)
   std::array<int, 3> elements{};           // elements per direction
@@ -157,8 +157,8 @@ class SplineEnergy {
 int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, long work_limit);
 
 // The energy's Gauss points of fit (p + 1 per element direction) with their normalized ball
-// Jacobians, its check grids (n Gauss points per element direction, m uniform points per patch
-// direction; none active yet), its dofs, and the unknowns of the current round (choose_unknowns):
+// Jacobians, its check grids (n Gauss points per element direction, the jacobian_nodes of m
+// intervals per element, 0: 3p - 1; none active yet), its dofs, and the unknowns of the current round (choose_unknowns):
 // x, 3 per unknown, with the ties of the free boundary control points.
 struct UntangleSetup {
   std::vector<PatchPoints> points;
@@ -211,7 +211,7 @@ long activate_low(UntangleSetup& s, const Multipatch& ball, const std::array<std
 // net with its control points that are unknowns of points (PatchPoints::free) at x.
 Multipatch with_unknowns(Multipatch net, const std::vector<PatchPoints>& points, const std::vector<double>& x);
 
-// Puts into the energy every point of the uniform check grid on a boundary side of ball (the
+// Puts into the energy every det J node on a boundary side of ball (the
 // sphere) on the elements of the energy, where det J_ball > 0: when boundary control points move,
 // det J there is no longer tied to the Gauss points below it.
 void activate_boundary_sides(UntangleSetup& s, const Multipatch& ball);
@@ -219,11 +219,11 @@ void activate_boundary_sides(UntangleSetup& s, const Multipatch& ball);
 // det J_fit on both check grids at x (update_check_dets), their folded points and smallest D.
 void measure_checks(const UntangleSetup& s, const SplineEnergy& energy, const double* x,
                     std::array<std::vector<std::vector<double>>, 2>& det, long& gauss_bad, double& gauss_min,
-                    long& uniform_bad, double& uniform_min);
+                    long& node_bad, double& node_min);
 
 // Makes every interior global dof of net an unknown (choose_unknowns, from net) and measures both
 // check grids there (measure_checks); returns the work that took.
 long measure_all(UntangleSetup& s, const Multipatch& net, std::array<std::vector<std::vector<double>>, 2>& det,
-                 long& gauss_bad, double& gauss_min, long& uniform_bad, double& uniform_min);
+                 long& gauss_bad, double& gauss_min, long& node_bad, double& node_min);
 
 }  // namespace ballmap::detail

@@ -10,15 +10,15 @@
 
 namespace ballmap {
 
-SplineQuality spline_quality(const Multipatch& fit, const Multipatch& ball, double reference_volume, int gauss, int uniform) {
+SplineQuality spline_quality(const Multipatch& fit, const Multipatch& ball, double reference_volume, int gauss, int node_intervals) {
   if (fit.patches.size() != ball.patches.size() || fit.patches.empty())
     throw std::invalid_argument("spline quality: the fit and the ball layout have different patch counts");
   const BSplineBasis& b0 = fit.patches[0].bases[0];
   if (gauss <= 0) gauss = (3 * b0.degree()) / 2 + 1;
-  if (uniform <= 0) uniform = 8 * static_cast<int>(b0.breakpoints().size() - 1) + 1;
   SplineQuality q;
   q.gauss = gauss_jacobian_stats(fit, gauss);
-  q.uniform = uniform_jacobian_stats(fit, uniform);
+  q.nodes = node_jacobian_stats(fit, node_intervals);
+  q.certificate = certify_jacobian(fit);
   q.volume_error_rel = (q.gauss.volume - reference_volume) / reference_volume;
   double mass = 0, first = 0, second = 0;  // Σ μ, Σ μ r, Σ μ r² with μ = w det J_ball
   for (size_t k = 0; k < fit.patches.size(); ++k)

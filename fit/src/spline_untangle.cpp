@@ -19,11 +19,11 @@ namespace ballmap {
 
 using namespace detail;
 
-double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int uniform_points_per_direction,
+double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int node_intervals,
                               Eigen::VectorXd* gradient) {
-  UntangleSetup s = untangle_setup(fit, ball, 0, std::max(uniform_points_per_direction, 2));
+  UntangleSetup s = untangle_setup(fit, ball, 0, std::max(node_intervals, 1));
   choose_unknowns(s, fit, fit, std::vector<char>(s.dofs.count, 1), false);
-  if (uniform_points_per_direction > 0)
+  if (node_intervals > 0)
     for (int p = 0; p < static_cast<int>(s.points.size()); ++p)
       for (int q = 0; q < static_cast<int>(s.points[p].checks[1].ball_det.size()); ++q)
         if (s.points[p].checks[1].ball_det[q] > 0) activate(s, ball, p, 1, q);
@@ -33,30 +33,30 @@ double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, dou
 }
 
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction,
-                                     int uniform_points_per_direction, long work_limit) {
+                                     int node_intervals, long work_limit) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, uniform_points_per_direction);
+  UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, node_intervals);
   const std::vector<PatchPoints>& points = setup.points;
   std::vector<double>& x = setup.x;
   SplineUntangleResult r;
   for (const PatchPoints& P : points) {
     r.points += static_cast<long>(P.checks[0].ball_det.size());
-    r.uniform_points += static_cast<long>(P.checks[1].ball_det.size());
+    r.node_points += static_cast<long>(P.checks[1].ball_det.size());
   }
   Multipatch work = fit;  // the fixed control points of a round and, after it, the state the next starts from
   // det J_fit on both check grids at x (energy: the round's, it reads the fixed points from work).
   std::array<std::vector<std::vector<double>>, 2> det;
-  const auto measure = [&](const SplineEnergy& energy, long& gauss_bad, double& gauss_min, long& uniform_bad,
-                           double& uniform_min) {
-    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+  const auto measure = [&](const SplineEnergy& energy, long& gauss_bad, double& gauss_min, long& node_bad,
+                           double& node_min) {
+    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, node_bad, node_min);
   };
-  r.work = measure_all(setup, work, det, r.nonpositive_before, r.min_det_before, r.uniform_nonpositive_before,
-                       r.min_uniform_det_before);
+  r.work = measure_all(setup, work, det, r.nonpositive_before, r.min_det_before, r.node_nonpositive_before,
+                       r.min_node_det_before);
   const int interior = setup.unknowns;
   r.nonpositive_after = r.nonpositive_before, r.min_det_after = r.min_det_before;
-  r.uniform_nonpositive_after = r.uniform_nonpositive_before, r.min_uniform_det_after = r.min_uniform_det_before;
-  const long bad_before = r.nonpositive_before + r.uniform_nonpositive_before;
+  r.node_nonpositive_after = r.node_nonpositive_before, r.min_node_det_after = r.min_node_det_before;
+  const long bad_before = r.nonpositive_before + r.node_nonpositive_before;
   if (bad_before == 0 || interior == 0) {
     r.success = bad_before == 0;
     r.seconds = seconds();
@@ -119,22 +119,22 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
       const double e_after = energy.evaluate(x.data(), eps, nullptr);
       std::tie(energy_bad, energy_min) = energy.det_stats(x.data());
       const bool barrier = eps <= kBarrierEps;
-      long gauss_bad = 0, uniform_bad = 0;
-      double gauss_min = 0, uniform_min = 0;
-      measure(energy, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      long gauss_bad = 0, node_bad = 0;
+      double gauss_min = 0, node_min = 0;
+      measure(energy, gauss_bad, gauss_min, node_bad, node_min);
       // Progress: fewer folded check points than the best state, or fewer folded points of the energy
       // than before in this round (deep folds unfold through states with more shallow ones).
       ++stalled_solves;
       if (energy_bad < fewest_energy_bad) fewest_energy_bad = energy_bad, stalled_solves = 0;
-      last_min = std::min(gauss_min, uniform_min);
-      if (gauss_bad + uniform_bad <= round_best_bad)
-        round_best = x, round_best_bad = gauss_bad + uniform_bad, round_best_min = last_min;
-      if (gauss_bad + uniform_bad <= best_bad) {
-        if (gauss_bad + uniform_bad < best_bad) stalled_solves = 0;
-        best_bad = gauss_bad + uniform_bad;
+      last_min = std::min(gauss_min, node_min);
+      if (gauss_bad + node_bad <= round_best_bad)
+        round_best = x, round_best_bad = gauss_bad + node_bad, round_best_min = last_min;
+      if (gauss_bad + node_bad <= best_bad) {
+        if (gauss_bad + node_bad < best_bad) stalled_solves = 0;
+        best_bad = gauss_bad + node_bad;
         best_net = with_unknowns(work, points, x);
         r.nonpositive_after = gauss_bad, r.min_det_after = gauss_min;
-        r.uniform_nonpositive_after = uniform_bad, r.min_uniform_det_after = uniform_min;
+        r.node_nonpositive_after = node_bad, r.min_node_det_after = node_min;
       }
       // det J > 0 at every check point: a few more solves raise the smallest D (a solve that folds
       // some check point again is not kept, best is the latest valid state).
@@ -159,9 +159,9 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
     // state has the larger smallest D; det there gives the next round's neighbourhood.
     if (last_min < round_best_min) {
       x = std::move(round_best);
-      long gauss_bad = 0, uniform_bad = 0;
-      double gauss_min = 0, uniform_min = 0;
-      measure(energy, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      long gauss_bad = 0, node_bad = 0;
+      double gauss_min = 0, node_min = 0;
+      measure(energy, gauss_bad, gauss_min, node_bad, node_min);
     }
     work = with_unknowns(work, points, x);
     r.work += energy.work();
@@ -193,15 +193,15 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
   std::vector<double>& x = setup.x;
   SplineImproveResult r;
   std::array<std::vector<std::vector<double>>, 2> det;
-  long gauss_bad = 0, uniform_bad = 0;
-  double gauss_min = 0, uniform_min = 0;
-  r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, uniform_bad, uniform_min);
-  r.min_det_before = r.min_det_after = std::min(gauss_min, uniform_min);
-  if (gauss_bad + uniform_bad > 0 || !(r.min_det_before <= below)) {
+  long gauss_bad = 0, node_bad = 0;
+  double gauss_min = 0, node_min = 0;
+  r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, node_bad, node_min);
+  r.min_det_before = r.min_det_after = std::min(gauss_min, node_min);
+  if (gauss_bad + node_bad > 0 || !(r.min_det_before <= below)) {
     r.seconds = seconds();
     return r;
   }
-  r.min_scaled_before = r.min_scaled_after = std::min(quality.gauss.min_scaled, quality.uniform.min_scaled);
+  r.min_scaled_before = r.min_scaled_after = std::min(quality.gauss.min_scaled, quality.nodes.min_scaled);
   // The interior control points near the low points, every low point of their elements in the
   // energy, the barrier (ε = 0) minimized from the valid fit.
   std::vector<char> movable = near_low(setup, fit, det, 1, below);
@@ -219,16 +219,16 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
     lbfgs_solve(energy, kBarrierEps, x.data(), work_limit - r.work);
     ++r.solves;
-    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
-    if (gauss_bad + uniform_bad > 0) {
+    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, node_bad, node_min);
+    if (gauss_bad + node_bad > 0) {
       // A check point outside the energy folded between its points: it joins, and the solve is undone.
       const long added = activate_low(setup, ball, det, 0);
       x = valid;
-      measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, node_bad, node_min);
       if (added == 0) break;
       continue;
     }
-    valid = x, valid_min = std::min(gauss_min, uniform_min);
+    valid = x, valid_min = std::min(gauss_min, node_min);
     const double e_after = energy.evaluate(x.data(), kBarrierEps, nullptr);
     if (activate_low(setup, ball, det, below) == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
   }
@@ -237,8 +237,10 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
   if (valid_min > r.min_det_before) {
     Multipatch improved = with_unknowns(fit, points, valid);
     SplineQuality q = spline_quality(improved, ball, reference_volume);
-    r.min_scaled_after = std::min(q.gauss.min_scaled, q.uniform.min_scaled);
-    if (r.min_scaled_after >= r.min_scaled_before) {
+    r.min_scaled_after = std::min(q.gauss.min_scaled, q.nodes.min_scaled);
+    // Kept only if the certificate finds no element negative that was not before.
+    if (r.min_scaled_after >= r.min_scaled_before && q.gauss.nonpositive + q.nodes.nonpositive == 0 &&
+        q.certificate.negative <= quality.certificate.negative) {
       fit = std::move(improved);
       quality = std::move(q);
       r.min_det_after = valid_min;

@@ -39,13 +39,13 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   std::vector<double>& x = setup.x;
   SplineSurfaceFitResult r;
   std::array<std::vector<std::vector<double>>, 2> det;
-  long gauss_bad = 0, uniform_bad = 0;
-  double gauss_min = 0, uniform_min = 0;
-  r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+  long gauss_bad = 0, node_bad = 0;
+  double gauss_min = 0, node_min = 0;
+  r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, node_bad, node_min);
   const SurfaceProjector surface(V, F);
   const BoundaryError before = spline_boundary_error(fit, surface, (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm());
   r.max_before = r.max_after = before.max_rel, r.rms_before = r.rms_after = before.rms_rel;
-  if (gauss_bad + uniform_bad > 0) {
+  if (gauss_bad + node_bad > 0) {
     r.seconds = seconds();
     return r;
   }
@@ -174,8 +174,8 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
     lbfgs_solve(energy, kBarrierEps, x.data(), work_limit - r.work);
     ++r.solves;
-    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
-    if (gauss_bad + uniform_bad > 0) {
+    measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, node_bad, node_min);
+    if (gauss_bad + node_bad > 0) {
       // Check points outside the energy folded: they join it, and the step from the valid state is
       // halved until no check point folds and the energy is below the solve's start (at most
       // kSurfaceHalvings times; else the solve is undone).
@@ -185,15 +185,15 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
       for (int h = 1; h <= kSurfaceHalvings && !found; ++h) {
         const double t = std::ldexp(1.0, -h);
         for (size_t i = 0; i < x.size(); ++i) x[i] = valid[i] + t * (tried[i] - valid[i]);
-        measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
-        found = gauss_bad + uniform_bad == 0 && energy.evaluate(x.data(), kBarrierEps, nullptr) < e_before;
+        measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, node_bad, node_min);
+        found = gauss_bad + node_bad == 0 && energy.evaluate(x.data(), kBarrierEps, nullptr) < e_before;
       }
       if (found) {
         valid = x;
         continue;
       }
       x = valid;
-      measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, uniform_bad, uniform_min);
+      measure_checks(setup, energy, x.data(), det, gauss_bad, gauss_min, node_bad, node_min);
       if (added == 0) break;
       continue;
     }
@@ -211,7 +211,8 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     const BoundaryError after = spline_boundary_error(candidate, surface, before.diagonal);
     r.max_after = after.max_rel, r.rms_after = after.rms_rel;
     SplineQuality q = spline_quality(candidate, ball, reference_volume);
-    if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.uniform.nonpositive == 0) {
+    if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.nodes.nonpositive == 0 &&
+        q.certificate.negative <= quality.certificate.negative) {
       fit = std::move(candidate);
       quality = std::move(q);
       r.improved = true;

@@ -167,6 +167,10 @@ code, out, err = run("fit", ball, "-o", spline, "--elements", "4", "--mfem",
 fit = json.load(open(fit_report)).get("fit", {}) if os.path.exists(fit_report) else {}
 expect(code == 0 and os.path.exists(spline) and fit.get("patches") == 7 and fit.get("nonpositive_jacobian_points") == 0
        and fit.get("min_det_j", 0) > 0, "fit writes a seven-patch spline with det J > 0: %s" % err.strip()[-300:])
+cert = fit.get("jacobian_certificate") or {}
+expect(cert.get("elements", 0) > 0 and cert.get("certified") == cert.get("elements") and cert.get("negative") == 0
+       and 0 < cert.get("min_det_j_lower_bound", 0) <= fit.get("min_det_j", 0) and "det J certificate: positive proved" in err,
+       "fit proves det J > 0 on every element, with a lower bound below the sampled minimum: %s" % cert)
 expect(all(os.path.exists(os.path.join(work, f)) for f in ["ellipsoid-mfem.mesh", "vts/ellipsoid.pvd",
                                                             "ellipsoid-spline.json", "ellipsoid.vdb"]),
        "fit --mfem --vts --json --vdb write their files")

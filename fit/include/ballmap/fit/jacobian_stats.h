@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Jacobian determinant over the Gauss points or a uniform sample of a multipatch: the volume
-// ∫det J, the extreme and non-positive values of det J, and the scaled Jacobian.
+// Jacobian determinant over the Gauss points or the det J interpolation nodes of a multipatch: the
+// volume ∫det J, the extreme and non-positive values of det J, and the scaled Jacobian.
 #pragma once
 
 #include <vector>
@@ -14,7 +14,7 @@ struct JacobianStats {
   double min_det = 0, max_det = 0;
   long points = 0, nonpositive = 0;  // points, those with det J <= 0
   // Scaled Jacobian det J / (|J_u| |J_v| |J_w|) in [-1, 1] (0 where a column vanishes): its minimum
-  // and its mean (weighted by the quadrature weights over Gauss points, plain over a uniform sample).
+  // and its mean (weighted by the quadrature weights).
   double min_scaled = 0, mean_scaled = 0;
 };
 
@@ -22,13 +22,16 @@ struct JacobianStats {
 // degree 3p-1 per direction, n >= (3p)/2 integrates the volume exactly.
 JacobianStats gauss_jacobian_stats(const Multipatch& mp, int n);
 
-// Over the m³ points of the uniform grid of every patch's parameter box, corners and sides
-// included (m >= 2): the products of uniform_sample_parameters of the three directions, u fastest.
-// volume is the mean det J times the parameter volume, a rough estimate.
-JacobianStats uniform_jacobian_stats(const Multipatch& mp, int m);
+// The det J interpolation nodes of one direction: on every element [a, b] (knot span of nonzero
+// length) the q + 1 Chebyshev–Lobatto points a + (b - a)(1 - cos(π i / q)) / 2, i = 0 .. q, the
+// ends shared with the neighbours once; ascending, q·elements + 1 nodes. q = intervals, 0 for
+// 3p - 1: det J is a polynomial of degree 3p - 1 in this direction on every element, so the
+// tensor grid of the three directions' nodes determines it there (jacobian_certificate.h).
+// Throws std::invalid_argument if intervals < 0.
+std::vector<double> jacobian_nodes(const BSplineBasis& basis, int intervals = 0);
 
-// The m parameters lo + (hi - lo) i / (m - 1), i = 0 .. m-1, of basis's range: one direction of
-// uniform_jacobian_stats's grid. Throws std::invalid_argument if m < 2.
-std::vector<double> uniform_sample_parameters(const BSplineBasis& basis, int m);
+// Over the tensor grid of jacobian_nodes (with `intervals`) of the three directions of every
+// patch, u fastest. volume and the mean scaled Jacobian: the trapezoidal rule on that grid.
+JacobianStats node_jacobian_stats(const Multipatch& mp, int intervals = 0);
 
 }  // namespace ballmap

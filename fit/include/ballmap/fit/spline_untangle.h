@@ -24,9 +24,9 @@ struct SplineUntangleResult {
   long points = 0;       // checked Gauss points
   long nonpositive_before = 0, nonpositive_after = 0;  // checked Gauss points with det J <= 0
   double min_det_before = 0, min_det_after = 0;        // smallest normalized D over the checked Gauss points (see untangle_spline)
-  long uniform_points = 0;                             // points of the uniform sample
-  long uniform_nonpositive_before = 0, uniform_nonpositive_after = 0;  // uniform points with det J <= 0
-  double min_uniform_det_before = 0, min_uniform_det_after = 0;        // smallest D there (where det J_ball > 0)
+  long node_points = 0;                                // det J interpolation nodes checked
+  long node_nonpositive_before = 0, node_nonpositive_after = 0;  // nodes with det J <= 0
+  double min_node_det_before = 0, min_node_det_after = 0;        // smallest D there (where det J_ball > 0)
   long active_points = 0;       // check points in the energy in the last round
   int active_set_updates = 0;   // solves after which new check points joined the energy
   int rounds = 0;               // neighbourhoods of the folds tried (the last may be the whole interior)
@@ -40,9 +40,9 @@ struct SplineUntangleResult {
 };
 
 // If det J_fit <= 0 at some of the check points, the n³ Gauss points of every element
-// (n = gauss_points_per_direction, 0: 3p/2 + 1 as spline_quality) and the m³ points of
-// uniform_jacobian_stats's grid of every patch (m = uniform_points_per_direction, 0: 8 per element
-// + 1 as spline_quality), moves control points of fit's merged net (number_dofs: one unknown per
+// (n = gauss_points_per_direction, 0: 3p/2 + 1 as spline_quality) and the det J interpolation
+// nodes of every patch (jacobian_nodes of node_intervals per element, 0: 3p - 1 as
+// spline_quality), moves control points of fit's merged net (number_dofs: one unknown per
 // global dof, so every patch's copy of an interface control point gets the same value).
 //
 // Rounds. Each frees the control points whose functions are nonzero within k elements (in the
@@ -55,8 +55,8 @@ struct SplineUntangleResult {
 // surface (at the Gauss points next to the sphere, where no interior control point lifts them);
 // only they change the boundary surface, near those folds: each free boundary control point P is
 // tied to its fitted position P₀ by W |P - P₀|² / h², h = cbrt(V_fit / elements), W = 100 V_ball /
-// elements (moving it by h/10 costs about an undistorted element's energy), and the uniform check
-// points on the sphere in the round's elements join the energy (they are no longer held by the
+// elements (moving it by h/10 costs about an undistorted element's energy), and the check nodes
+// on the sphere in the round's elements join the energy (they are no longer held by the
 // Gauss points below them).
 //
 // Energy. In a round the free control points minimize
@@ -91,8 +91,9 @@ struct SplineUntangleResult {
 // Work is counted, not time: the points at which J_fit is evaluated (energy terms and check
 // points, once per evaluation), so the result does not depend on the machine or its load.
 //
-// So on success det J > 0 holds at exactly the points spline_quality samples with the same n and m
-// (up to rounding: det J is evaluated by sum factorization here), not necessarily in between; with
+// So on success det J > 0 holds at exactly the points spline_quality samples with the same n and
+// node intervals (up to rounding: det J is evaluated by sum factorization here); in between only
+// spline_quality's certificate can tell (at the default nodes det J's values there determine it); with
 // n = p + 1 the checked Gauss points are the energy's and never join A. A spline with det J > 0 at
 // every check point is returned untouched; otherwise the state after a solve with the fewest check
 // points with det J <= 0 (the latest of equals) is written back if it has fewer than the input,
@@ -101,7 +102,7 @@ struct SplineUntangleResult {
 // single-patch layout's edges) never enter the energy. Throws std::invalid_argument on mismatched
 // multipatches or det J_ball <= 0 at a Gauss point.
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction = 0,
-                                     int uniform_points_per_direction = 0, long work_limit = kUntangleWork);
+                                     int node_intervals = 0, long work_limit = kUntangleWork);
 
 // Quality improvement of a valid fit (det J > 0 at every check point of untangle_spline's
 // defaults): the interior control points whose functions are nonzero within one element of a
@@ -112,10 +113,11 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
 // is undone; new points with D <= below join it. It ends when a solve lowers E_0 by less than
 // 10⁻³ relatively and no point joins, when a fold would need no new point, or at work_limit
 // (untangle_spline's unit). The latest valid state is written back if its smallest D over the
-// check points is larger than the fit's and its smallest scaled Jacobian (spline_quality's) is not
-// smaller; the boundary and every other control point stay bit for bit. E_0 is smallest where J
-// is a similarity of volume ratio 1 relative to the ball layout, so it raises the smallest D where
-// the fit was close to collapse (and the scaled Jacobian there, mostly). A fit with det J <= 0
+// check points is larger than the fit's, its smallest scaled Jacobian (spline_quality's) is not
+// smaller and spline_quality's certificate finds no more negative elements; the boundary and
+// every other control point stay bit for bit. E_0 is smallest where J is a similarity of volume
+// ratio 1 relative to the ball layout, so it raises the smallest D where the fit was close to
+// collapse (and the scaled Jacobian there, mostly). A fit with det J <= 0
 // somewhere, or with every D > below, is left untouched.
 struct SplineImproveResult {
   bool improved = false;
@@ -132,11 +134,11 @@ struct SplineImproveResult {
 SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
                                    double below = 0.05, long work_limit = kImproveWork);
 
-// E_ε of untangle_spline at fit's control points with A = every point of the m³ uniform grid where
-// det J_ball > 0 (m = uniform_points_per_direction >= 2; 0: A empty, the Gauss points only) and,
+// E_ε of untangle_spline at fit's control points with A = every node of the jacobian_nodes grid of
+// node_intervals per element where det J_ball > 0 (0: A empty, the Gauss points only) and,
 // with gradient non-null, dE/dx (resized to 3 × the interior global dofs of number_dofs(fit), in
 // global order, xyz each): for tests.
-double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int uniform_points_per_direction,
+double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int node_intervals,
                               Eigen::VectorXd* gradient);
 
 }  // namespace ballmap

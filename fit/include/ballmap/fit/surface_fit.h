@@ -32,8 +32,8 @@ struct SplineSurfaceFitResult {
 // rows of V), the boundary ones too and untied, minimize
 //   E = E_0 + Σ_s w_s ((n_s·r_s)² + 0.1 |r_s|²),  r_s = x(ξ_s) - c_s,
 // E_0 untangle_spline's barrier (ε = 0: +∞ unless every D of the energy > 0) over the Gauss points
-// of their elements and an active set of check points (those with D <= 0.05 and the uniform ones
-// on the sphere); ξ_s the samples of spline_boundary_error on which a free function is nonzero,
+// of their elements and an active set of check points (those with D <= 0.05 and the nodes on the
+// sphere); ξ_s the samples of spline_boundary_error on which a free function is nonzero,
 // c_s the closest surface point of x(ξ_s) and n_s the normal of its triangle, re-set before every
 // L-BFGS solve (iterative closest points: point to plane lets the boundary slide along the
 // surface, the point-to-point share keeps it from drifting where the surface is flat); w_s =
@@ -45,8 +45,8 @@ struct SplineSurfaceFitResult {
 // join the energy and the step from the last valid state is halved (at most 3 times) until none
 // folds and E fell, else it is undone. It ends after 20 solves, when a solve lowers E by less than
 // 10⁻⁴ relatively and no point joins, or at work_limit. The latest valid state is written back if
-// spline_boundary_error's max falls, its rms does not rise and spline_quality finds det J > 0
-// at every point, else on the same terms the valid state a solve started from with the smallest
+// spline_boundary_error's max falls, its rms does not rise, spline_quality finds det J > 0
+// at every point and its certificate no more negative elements than the fit's, else on the same terms the valid state a solve started from with the smallest
 // max (a pull onto the surface can lower the rms and raise the max: david_head_L's latest state
 // halves the rms and raises the max 1.21 % -> 1.40 %); quality is then its. A folded fit, or one whose boundary is within `above`
 // everywhere, is left untouched.
