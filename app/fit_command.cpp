@@ -223,7 +223,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   SplineQuality q;
   double smoothing = options.smoothing;
   std::vector<double> tried;
-  nlohmann::json untangle = nullptr;
+  nlohmann::json untangle = nullptr, certificate_repair = nullptr;
   long folds = 0;
   bool first = true, dropped = false;  // dropped: the kept fit is the uniform layout's after refining
   CubedSphereKnots used = knots;
@@ -249,13 +249,11 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       SplineQuality sq = spline_quality(m, ball, volume);
       tried.push_back(options.smoothing);
       const long fitted = sq.gauss.nonpositive + sq.nodes.nonpositive;
-      long after = sq.folds();
       nlohmann::json u_json = nullptr;
       if (fitted > 0) {
         std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
         const SplineUntangleResult u = untangle_spline(m, ball);
         sq = spline_quality(m, ball, volume);
-        after = sq.folds();
         std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << sq.gauss.nonpositive + sq.nodes.nonpositive << " points, " << u.active_set_updates
                   << " active-set updates, " << u.rounds << " rounds (last: " << u.free_control_points << " free control points, " << u.active_points << " check points in the energy), "
                   << u.boundary_moved << " boundary control points moved (at most " << u.boundary_max_move / diagonal << " of the diagonal), " << u.work << " point evaluations, " << u.seconds << " s\n";
@@ -266,11 +264,35 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                   {"boundary_control_points_moved", u.boundary_moved}, {"boundary_max_move_rel", u.boundary_max_move / diagonal},
                   {"work", u.work}, {"seconds", u.seconds}};
       }
-      if (after > 0 && sq.gauss.nonpositive + sq.nodes.nonpositive == 0)
-        std::cerr << "[fit         ] det J <= 0 between the nodes on " << after << " elements (certificate) with smoothing "
-                  << options.smoothing << "\n";
+      // Folds between the nodes (det J > 0 at every check point, elements the certificate proves
+      // negative): their points with det J <= 0 join the untangling's node grid, and again for
+      // those the next certificate finds, at most kCertificateRounds times.
+      constexpr int kCertificateRounds = 3;
+      std::vector<PatchPoint> extra;
+      const long negative_before = sq.certificate.negative;
+      int rounds = 0;
+      long repair_work = 0;
+      double repair_seconds = 0;
+      for (; rounds < kCertificateRounds && sq.gauss.nonpositive + sq.nodes.nonpositive == 0 && sq.certificate.negative > 0;
+           ++rounds) {
+        const long negative = sq.certificate.negative;
+        extra.insert(extra.end(), sq.certificate.negative_points.begin(), sq.certificate.negative_points.end());
+        const SplineUntangleResult u = untangle_spline(m, ball, 0, 0, kUntangleWork, extra);
+        sq = spline_quality(m, ball, volume);
+        repair_work += u.work, repair_seconds += u.seconds;
+        std::cerr << "[fit         ] det J <= 0 between the nodes on " << negative << " elements (certificate) with smoothing "
+                  << options.smoothing << ": untangling with " << extra.size() << " of their points in the node grid: "
+                  << sq.certificate.negative << " negative elements, " << sq.gauss.nonpositive + sq.nodes.nonpositive
+                  << " folded check points after, " << u.work << " point evaluations, " << u.seconds << " s\n";
+      }
+      nlohmann::json c_json = nullptr;
+      if (rounds > 0)
+        c_json = {{"rounds", rounds}, {"negative_elements_before", negative_before},
+                  {"negative_elements_after", sq.certificate.negative}, {"work", repair_work}, {"seconds", repair_seconds}};
+      const long after = sq.folds();
       if (first || after < folds) {
         spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
+        certificate_repair = c_json;
         used = knots, dropped = pass == 1, first = false;
       }
       if (after == 0 || options.smoothing == 0) break;
@@ -363,6 +385,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                         {"point", {e.max_point.x(), e.max_point.y(), e.max_point.z()}}}},
                       {"volume_error_rel", q.volume_error_rel},
                       {"untangle", untangle},
+                      {"certificate_repair", certificate_repair},
                       {"improve", improve},
                       {"surface", surface_fit},
                       {"seconds", seconds}};

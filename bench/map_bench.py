@@ -127,10 +127,10 @@ for r in rows:
     md.append("| %s | %.3f | %.3f | %.2f |" % (r["model"], b, a, a / b))
 md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction, knot spans halved under boundary"
        " elements farther than 1.5 % of the diagonal from the surface) and iga-check (3 levels: rates"
-       " level 0→1, 1→2). Done when: det J > 0 at every sampled point, boundary rms ≤ 0.5 % and max ≤ 2 % of the"
-       " diagonal, and the last L2 / H1 rates ≥ p + 1 − 0.15 / p − 0.15.", "",
-       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J (before the quality pass) | det J ≤ 0 points | iga L2 rates | iga H1 rates | iga s | done when |",
-       "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+       " level 0→1, 1→2). Done when: det J > 0 at every sampled point and no element proved negative between"
+       " them, boundary rms ≤ 0.5 % and max ≤ 2 % of the diagonal, and the last L2 / H1 rates ≥ p + 1 − 0.15 / p − 0.15.", "",
+       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J (before the quality pass) | det J ≤ 0 points | det J > 0 proved: elements (negative), lower bound | iga L2 rates | iga H1 rates | iga s | done when |",
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
 
 def done_when(f, g):
@@ -157,10 +157,11 @@ for r in rows:
     l2 = ", ".join("%.2f" % x for x in g.get("l2_rates", [])) or "–"
     h1 = ", ".join("%.2f" % x for x in g.get("h1_rates", [])) or "–"
     before = (f.get("improve") or {}).get("min_scaled_jacobian_before", f["min_scaled_jacobian"])
-    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f (%.3f) | %d | %s | %s | %.0f | %s |" % (
+    c = f["jacobian_certificate"]
+    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f (%.3f) | %d | %d of %d (%d), %.1e | %s | %s | %.0f | %s |" % (
         r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
-        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], before, f["nonpositive_jacobian_points"], l2, h1,
-        g.get("seconds", 0), done_when(f, g)))
+        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], before, f["nonpositive_jacobian_points"],
+        c["certified"], c["elements"], c["negative"], c["min_det_j_lower_bound"], l2, h1, g.get("seconds", 0), done_when(f, g)))
 md += ["", "Fitting the harmonic map vs the OMT map (same layout and control points; both before the surface pass).", "",
        "| model | boundary rms harmonic / OMT | boundary max harmonic / OMT | volume error harmonic / OMT | min scaled J harmonic / OMT | det J ≤ 0 points harmonic / OMT |",
        "|---|---|---|---|---|---|"]

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // certify_jacobian and jacobian_nodes: the nodes of every element, a constant det J bounded
-// exactly, the exact ball proved positive, and a fold between all the sampled points found.
+// exactly, the exact ball proved positive, a fold between all the sampled points found and, with
+// its points, removed by untangle_spline.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include "ballmap/fit/jacobian_certificate.h"
 #include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/spline_quality.h"
+#include "ballmap/fit/spline_untangle.h"
 
 namespace ballmap {
 namespace {
@@ -91,6 +93,50 @@ TEST(JacobianCertificate, FindsAFoldBetweenEverySampledPoint) {
   const JacobianCertificate shallow = certify_jacobian(fit, 0);
   EXPECT_EQ(shallow.uncertain, 1);
   EXPECT_FALSE(shallow.positive());
+}
+
+// The exact 4-element ball with inner-cube control point (3, 3, 3) pushed t spacings along u.
+Multipatch pushed_ball(double t) {
+  Multipatch fit = cubed_sphere_ball(3, 4);
+  TensorVolume& cube = fit.patches[0];
+  const Eigen::RowVector3d step = cube.control.row(cube.index(4, 3, 3)) - cube.control.row(cube.index(3, 3, 3));
+  cube.control.row(cube.index(3, 3, 3)) += t * step;
+  return fit;
+}
+
+// As the push grows, det J first turns negative between the nodes (where its minimum is): the
+// push found by bisection has det J > 0 at every check point and an element proved negative.
+// untangle_spline sees that fold only through the certificate's points: without them the spline
+// is returned untouched; with them in the node grid the fold is found and removed, and the
+// certificate then proves det J > 0 everywhere.
+TEST(JacobianCertificate, ItsPointsLetTheUntanglingRemoveAFoldBetweenTheNodes) {
+  const Multipatch ball = cubed_sphere_ball(3, 4);
+  double valid = 0, folded = 8;  // det J > 0 at every check point / not
+  ASSERT_GT(spline_quality(pushed_ball(folded), ball, 1).nodes.nonpositive, 0);
+  Multipatch fit;
+  for (int i = 0; i < 60; ++i) {
+    const double t = 0.5 * (valid + folded);
+    const SplineQuality q = spline_quality(pushed_ball(t), ball, 1);
+    if (q.gauss.nonpositive + q.nodes.nonpositive > 0) {
+      folded = t;
+    } else if (q.certificate.negative > 0) {
+      fit = pushed_ball(t);
+      break;
+    } else {
+      valid = t;
+    }
+  }
+  ASSERT_FALSE(fit.patches.empty()) << "no push between " << valid << " and " << folded << " folds between the nodes only";
+  const Multipatch before = fit;
+  const SplineUntangleResult blind = untangle_spline(fit, ball);
+  EXPECT_EQ(blind.nonpositive_before + blind.node_nonpositive_before, 0);
+  EXPECT_TRUE(fit.patches[0].control == before.patches[0].control);
+  const JacobianCertificate c = certify_jacobian(fit);
+  ASSERT_GT(c.negative_points.size(), 0u);
+  const SplineUntangleResult r = untangle_spline(fit, ball, 0, 0, kUntangleWork, c.negative_points);
+  EXPECT_GT(r.node_nonpositive_before, 0);
+  EXPECT_TRUE(r.success);
+  EXPECT_TRUE(certify_jacobian(fit).positive());
 }
 
 }  // namespace

@@ -143,6 +143,7 @@ JacobianCertificate certify_jacobian(const Multipatch& mp, int max_depth) {
       (r.state == 1 ? cert.certified : r.state == -1 ? cert.negative : cert.uncertain) += 1;
       cert.lower_bound = std::min(cert.lower_bound, r.bound);
       if (r.min_det < cert.min_det) cert.min_det = r.min_det, cert.min_patch = static_cast<int>(p), cert.min_uvw = r.min_uvw;
+      if (r.state == -1) cert.negative_points.push_back({static_cast<int>(p), r.min_uvw});
     }
   }
   return cert;

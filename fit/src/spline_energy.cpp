@@ -409,7 +409,8 @@ int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, long work_lim
 }
 
 
-UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n, int m) {
+UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n, int m,
+                             const std::vector<PatchPoint>& extra) {
   const int n_patches = static_cast<int>(fit.patches.size());
   if (n_patches == 0 || ball.patches.size() != fit.patches.size())
     throw std::invalid_argument("untangle spline: the fit and the ball layout have different patch counts");
@@ -448,7 +449,12 @@ UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int 
     for (int d = 0; d < 3; ++d) {
       const BSplineBasis& basis = fit.patches[p].bases[d];
       P.checks[0].dirs[d] = gauss_table(basis, n);
-      P.checks[1].dirs[d] = direction_table(basis, jacobian_nodes(basis, m), {});
+      std::vector<double> nodes = jacobian_nodes(basis, m);
+      for (const PatchPoint& e : extra)
+        if (e.patch == p) nodes.push_back(std::clamp(e.uvw(d), basis.lo(), basis.hi()));
+      std::sort(nodes.begin(), nodes.end());
+      nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+      P.checks[1].dirs[d] = direction_table(basis, std::move(nodes), {});
     }
     P.checks[0].may_activate = n != s.n;
     for (CheckGrid& G : P.checks) {

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "ballmap/fit/jacobian_certificate.h"
 #include "ballmap/fit/multipatch.h"
 #include "ballmap/fit/multipatch_dofs.h"
 
@@ -158,7 +159,8 @@ int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, long work_lim
 
 // The energy's Gauss points of fit (p + 1 per element direction) with their normalized ball
 // Jacobians, its check grids (n Gauss points per element direction, the jacobian_nodes of m
-// intervals per element, 0: 3p - 1; none active yet), its dofs, and the unknowns of the current round (choose_unknowns):
+// intervals per element, 0: 3p - 1, with the coordinates of the `extra` points of the patch added
+// in each direction, so the grid holds them; none active yet), its dofs, and the unknowns of the current round (choose_unknowns):
 // x, 3 per unknown, with the ties of the free boundary control points.
 struct UntangleSetup {
   std::vector<PatchPoints> points;
@@ -171,7 +173,8 @@ struct UntangleSetup {
   double anchor_weight = 0;    // kAnchorWeight times an element's share of V_ball over h², h = cbrt(V_fit / elements)
 };
 
-UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n, int m);
+UntangleSetup untangle_setup(const Multipatch& fit, const Multipatch& ball, int n, int m,
+                             const std::vector<PatchPoint>& extra = {});
 
 // Makes the global dofs marked in movable (global order; boundary ones only with boundary) the
 // unknowns, in global order, with x from their first copies in work and the boundary ones

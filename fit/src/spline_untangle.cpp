@@ -33,10 +33,10 @@ double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, dou
 }
 
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction,
-                                     int node_intervals, long work_limit) {
+                                     int node_intervals, long work_limit, const std::vector<PatchPoint>& extra_points) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, node_intervals);
+  UntangleSetup setup = untangle_setup(fit, ball, gauss_points_per_direction, node_intervals, extra_points);
   const std::vector<PatchPoints>& points = setup.points;
   std::vector<double>& x = setup.x;
   SplineUntangleResult r;

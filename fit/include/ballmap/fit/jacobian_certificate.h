@@ -3,11 +3,19 @@
 // polynomial there, and its Bernstein coefficients (from its values at jacobian_nodes) bound it below.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "ballmap/fit/multipatch.h"
 
 namespace ballmap {
+
+// A parameter point (u, v, w) of patch `patch`.
+struct PatchPoint {
+  int patch = 0;
+  Eigen::Vector3d uvw = Eigen::Vector3d::Zero();
+};
 
 struct JacobianCertificate {
   long elements = 0;
@@ -20,6 +28,9 @@ struct JacobianCertificate {
   double min_det = 0;
   int min_patch = 0;
   Eigen::Vector3d min_uvw = Eigen::Vector3d::Zero();
+  // Per negative element (patch, then element order): its patch and a node with det J <= 0 (the
+  // smallest of its box): where untangle_spline can look (its extra_points).
+  std::vector<PatchPoint> negative_points;
   bool positive() const { return elements > 0 && certified == elements; }
 };
 

@@ -5,6 +5,8 @@
 // then the same energy's barrier raises a valid fit where it comes close to collapse.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "ballmap/fit/multipatch.h"
@@ -42,7 +44,8 @@ struct SplineUntangleResult {
 // If det J_fit <= 0 at some of the check points, the n³ Gauss points of every element
 // (n = gauss_points_per_direction, 0: 3p/2 + 1 as spline_quality) and the det J interpolation
 // nodes of every patch (jacobian_nodes of node_intervals per element, 0: 3p - 1 as
-// spline_quality), moves control points of fit's merged net (number_dofs: one unknown per
+// spline_quality; with the coordinates of extra_points added to their patch's node lists, so the
+// grid holds them: the certificate's negative_points, folds between the nodes), moves control points of fit's merged net (number_dofs: one unknown per
 // global dof, so every patch's copy of an interface control point gets the same value).
 //
 // Rounds. Each frees the control points whose functions are nonzero within k elements (in the
@@ -102,7 +105,8 @@ struct SplineUntangleResult {
 // single-patch layout's edges) never enter the energy. Throws std::invalid_argument on mismatched
 // multipatches or det J_ball <= 0 at a Gauss point.
 SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, int gauss_points_per_direction = 0,
-                                     int node_intervals = 0, long work_limit = kUntangleWork);
+                                     int node_intervals = 0, long work_limit = kUntangleWork,
+                                     const std::vector<PatchPoint>& extra_points = {});
 
 // Quality improvement of a valid fit (det J > 0 at every check point of untangle_spline's
 // defaults): the interior control points whose functions are nonzero within one element of a
