@@ -265,30 +265,16 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                   {"work", u.work}, {"seconds", u.seconds}};
       }
       // Folds between the nodes (det J > 0 at every check point, elements the certificate proves
-      // negative): their points with det J <= 0 join the untangling's node grid, and again for
-      // those the next certificate finds, at most kCertificateRounds times.
-      constexpr int kCertificateRounds = 3;
-      std::vector<PatchPoint> extra;
-      const long negative_before = sq.certificate.negative;
-      int rounds = 0;
-      long repair_work = 0;
-      double repair_seconds = 0;
-      for (; rounds < kCertificateRounds && sq.gauss.nonpositive + sq.nodes.nonpositive == 0 && sq.certificate.negative > 0;
-           ++rounds) {
-        const long negative = sq.certificate.negative;
-        extra.insert(extra.end(), sq.certificate.negative_points.begin(), sq.certificate.negative_points.end());
-        const SplineUntangleResult u = untangle_spline(m, ball, 0, 0, kUntangleWork, extra);
-        sq = spline_quality(m, ball, volume);
-        repair_work += u.work, repair_seconds += u.seconds;
-        std::cerr << "[fit         ] det J <= 0 between the nodes on " << negative << " elements (certificate) with smoothing "
-                  << options.smoothing << ": untangling with " << extra.size() << " of their points in the node grid: "
-                  << sq.certificate.negative << " negative elements, " << sq.gauss.nonpositive + sq.nodes.nonpositive
-                  << " folded check points after, " << u.work << " point evaluations, " << u.seconds << " s\n";
-      }
+      // negative): their points with det J <= 0 join the untangling's node grid.
       nlohmann::json c_json = nullptr;
-      if (rounds > 0)
-        c_json = {{"rounds", rounds}, {"negative_elements_before", negative_before},
-                  {"negative_elements_after", sq.certificate.negative}, {"work", repair_work}, {"seconds", repair_seconds}};
+      if (const CertificateRepairResult c = untangle_between_nodes(m, ball, volume, sq); c.rounds > 0) {
+        std::cerr << "[fit         ] det J <= 0 between the nodes on " << c.negative_before << " elements (certificate) with smoothing "
+                  << options.smoothing << ": " << c.rounds << " untangling rounds with their points in the node grid: "
+                  << c.negative_after << " negative elements, " << sq.gauss.nonpositive + sq.nodes.nonpositive
+                  << " folded check points after, " << c.work << " point evaluations, " << c.seconds << " s\n";
+        c_json = {{"rounds", c.rounds}, {"negative_elements_before", c.negative_before},
+                  {"negative_elements_after", c.negative_after}, {"work", c.work}, {"seconds", c.seconds}};
+      }
       const long after = sq.folds();
       if (first || after < folds) {
         spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
@@ -331,16 +317,17 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     if (sf.free_control_points > 0) {
       std::cerr << "[fit         ] surface: "
                 << (sf.improved ? (sf.fallback ? "kept the state with the smallest max" : "kept")
-                                : "not kept (the boundary error would not fall)")
+                                : "not kept (the boundary error would not fall, or det J would not stay > 0)")
                 << ": boundary max " << sf.max_before << " -> " << sf.max_after << ", rms " << sf.rms_before << " -> "
                 << sf.rms_after << " of the diagonal, " << sf.free_control_points << " free control points, " << sf.samples
-                << " boundary points, " << sf.solves << " solves, " << sf.work << " point evaluations, " << sf.seconds << " s\n";
+                << " boundary points, " << sf.solves << " solves, " << sf.repair_rounds << " untangling rounds between the nodes, " << sf.work << " point evaluations, " << sf.seconds << " s\n";
       surface_fit = {{"kept", sf.improved}, {"fallback", sf.fallback},
                      {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
                      {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
                      {"volume_error_rel_before", volume_error_before}, {"min_scaled_jacobian_before", min_scaled_before},
                      {"free_control_points", sf.free_control_points}, {"boundary_points", sf.samples},
-                     {"active_points", sf.active_points}, {"solves", sf.solves}, {"work", sf.work}, {"seconds", sf.seconds}};
+                     {"active_points", sf.active_points}, {"solves", sf.solves}, {"repair_rounds", sf.repair_rounds},
+                     {"work", sf.work}, {"seconds", sf.seconds}};
     }
   }
   const BoundaryError e = spline_boundary_error(spline, b.input, surface);

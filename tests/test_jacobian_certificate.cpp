@@ -108,7 +108,7 @@ Multipatch pushed_ball(double t) {
 // push found by bisection has det J > 0 at every check point and an element proved negative.
 // untangle_spline sees that fold only through the certificate's points: without them the spline
 // is returned untouched; with them in the node grid the fold is found and removed, and the
-// certificate then proves det J > 0 everywhere.
+// certificate then proves det J > 0 everywhere (also by untangle_between_nodes).
 TEST(JacobianCertificate, ItsPointsLetTheUntanglingRemoveAFoldBetweenTheNodes) {
   const Multipatch ball = cubed_sphere_ball(3, 4);
   double valid = 0, folded = 8;  // det J > 0 at every check point / not
@@ -128,6 +128,15 @@ TEST(JacobianCertificate, ItsPointsLetTheUntanglingRemoveAFoldBetweenTheNodes) {
   }
   ASSERT_FALSE(fit.patches.empty()) << "no push between " << valid << " and " << folded << " folds between the nodes only";
   const Multipatch before = fit;
+  // untangle_between_nodes does the same from spline_quality's certificate, and updates it.
+  Multipatch repaired = fit;
+  SplineQuality quality = spline_quality(repaired, ball, 1);
+  const CertificateRepairResult repair = untangle_between_nodes(repaired, ball, 1, quality);
+  EXPECT_GE(repair.rounds, 1);
+  EXPECT_GT(repair.negative_before, 0);
+  EXPECT_EQ(repair.negative_after, 0);
+  EXPECT_TRUE(quality.certificate.positive());
+  EXPECT_EQ(quality.folds(), 0);
   const SplineUntangleResult blind = untangle_spline(fit, ball);
   EXPECT_EQ(blind.nonpositive_before + blind.node_nonpositive_before, 0);
   EXPECT_TRUE(fit.patches[0].control == before.patches[0].control);

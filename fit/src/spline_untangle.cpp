@@ -184,6 +184,22 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   return r;
 }
 
+CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch& ball, double reference_volume,
+                                               SplineQuality& quality, int rounds, long work_limit) {
+  CertificateRepairResult r;
+  r.negative_before = r.negative_after = quality.certificate.negative;
+  std::vector<PatchPoint> extra;
+  for (; r.rounds < rounds && quality.gauss.nonpositive + quality.nodes.nonpositive == 0 && quality.certificate.negative > 0;
+       ++r.rounds) {
+    extra.insert(extra.end(), quality.certificate.negative_points.begin(), quality.certificate.negative_points.end());
+    const SplineUntangleResult u = untangle_spline(fit, ball, 0, 0, work_limit, extra);
+    quality = spline_quality(fit, ball, reference_volume);
+    r.work += u.work, r.seconds += u.seconds;
+    r.negative_after = quality.certificate.negative;
+  }
+  return r;
+}
+
 SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
                                    double below, long work_limit) {
   const auto start = std::chrono::steady_clock::now();

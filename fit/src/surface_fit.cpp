@@ -204,13 +204,18 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
   r.work += energy.work();
   // The latest valid state, else the fallback: written back if its boundary max falls, its rms does
-  // not rise and spline_quality finds det J > 0 everywhere.
+  // not rise and spline_quality finds det J > 0 everywhere (after untangle_between_nodes where
+  // its certificate finds folds between the check points).
   for (const std::vector<double>* state : {&valid, &best}) {
     if (state->empty()) continue;
     Multipatch candidate = with_unknowns(fit, points, *state);
+    SplineQuality q = spline_quality(candidate, ball, reference_volume);
+    if (q.certificate.negative > quality.certificate.negative) {
+      const CertificateRepairResult c = untangle_between_nodes(candidate, ball, reference_volume, q);
+      r.repair_rounds += c.rounds, r.work += c.work;
+    }
     const BoundaryError after = spline_boundary_error(candidate, surface, before.diagonal);
     r.max_after = after.max_rel, r.rms_after = after.rms_rel;
-    SplineQuality q = spline_quality(candidate, ball, reference_volume);
     if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.nodes.nonpositive == 0 &&
         q.certificate.negative <= quality.certificate.negative) {
       fit = std::move(candidate);

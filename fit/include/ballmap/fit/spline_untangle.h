@@ -108,6 +108,19 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
                                      int node_intervals = 0, long work_limit = kUntangleWork,
                                      const std::vector<PatchPoint>& extra_points = {});
 
+// Folds between the check points: while det J > 0 at every check point of spline_quality but its
+// certificate proves elements negative, their points with det J <= 0 (negative_points, gathered
+// over the rounds) join untangle_spline's node grid and it runs again (work_limit per round), at
+// most `rounds` times. quality: spline_quality(fit, ball, reference_volume) on entry, updated.
+struct CertificateRepairResult {
+  int rounds = 0;
+  long negative_before = 0, negative_after = 0;  // elements proved negative
+  long work = 0;
+  double seconds = 0;
+};
+CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch& ball, double reference_volume,
+                                               SplineQuality& quality, int rounds = 3, long work_limit = kUntangleWork);
+
 // Quality improvement of a valid fit (det J > 0 at every check point of untangle_spline's
 // defaults): the interior control points whose functions are nonzero within one element of a
 // check point with D <= below minimize untangle_spline's E_0 (ε = 0: the barrier, the energy

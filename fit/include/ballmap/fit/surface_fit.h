@@ -22,6 +22,7 @@ struct SplineSurfaceFitResult {
   long samples = 0;        // boundary samples in the energy
   long active_points = 0;  // check points in the energy at the end
   int solves = 0;
+  int repair_rounds = 0;  // untangle_between_nodes rounds on the states tried
   long work = 0;
   double seconds = 0;
 };
@@ -46,7 +47,8 @@ struct SplineSurfaceFitResult {
 // folds and E fell, else it is undone. It ends after 20 solves, when a solve lowers E by less than
 // 10⁻⁴ relatively and no point joins, or at work_limit. The latest valid state is written back if
 // spline_boundary_error's max falls, its rms does not rise, spline_quality finds det J > 0
-// at every point and its certificate no more negative elements than the fit's, else on the same terms the valid state a solve started from with the smallest
+// at every point and its certificate no more negative elements than the fit's (where it finds
+// more, untangle_between_nodes first removes what it can), else on the same terms the valid state a solve started from with the smallest
 // max (a pull onto the surface can lower the rms and raise the max: david_head_L's latest state
 // halves the rms and raises the max 1.21 % -> 1.40 %); quality is then its. A folded fit, or one whose boundary is within `above`
 // everywhere, is left untouched.
