@@ -1,10 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // fit_boundary_to_surface: a bump on the boundary of the exact seven-patch ball pulled back onto a
 // triangulated sphere with det J > 0 kept and the far side untouched; a spline on the surface
-// and a folded one left alone.
+// and a folded one left alone; the gradient of the pass's energy (barrier plus surface term, the
+// boundary control points free) against finite differences.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <set>
+#include <vector>
 
 #include "ballmap/fit/boundary_error.h"
 #include "ballmap/fit/cubed_sphere.h"
@@ -13,6 +17,7 @@
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/surface_fit.h"
 #include "test_sphere_surface.h"
+#include "../fit/src/spline_energy.h"
 
 namespace ballmap {
 namespace {
@@ -82,6 +87,73 @@ TEST(SurfaceFit, LeavesASplineOnTheSurfaceAndAFoldedOneUntouched) {
   ASSERT_GT(folded_quality.gauss.nonpositive + folded_quality.nodes.nonpositive, 0);
   EXPECT_FALSE(fit_boundary_to_surface(folded, ball, V, F, kBallVolume, folded_quality, 0.002).improved);
   expect_same_controls(folded, folded_before);
+}
+
+// The surface pass's energy on the bumped ball, every dof free (the boundary ones untied, as in the
+// pass), with samples on the sphere sides of shells 1 and 2 (their shared edge included, so
+// samples of two patches reach the same unknowns) pulled towards 0.9 times their position: its
+// gradient matches central differences of its values.
+TEST(SurfaceFit, EnergyGradientWithTheSurfaceTermMatchesFiniteDifferences) {
+  using namespace detail;
+  const Multipatch ball = cubed_sphere_ball(3, 4);
+  const Multipatch fit = bumped_ball(0.15);
+  UntangleSetup s = untangle_setup(fit, ball, 0, 0);
+  choose_unknowns(s, fit, fit, std::vector<char>(s.dofs.count, 1), true);
+  std::fill(s.anchor.begin(), s.anchor.end(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<std::vector<SurfaceSample>> surface(fit.patches.size());
+  std::set<int> touched;  // unknowns a sample depends on
+  for (const PatchSide& b : ball.boundary) {
+    if (b.patch != 1 && b.patch != 2) continue;
+    const TensorVolume& T = fit.patches[b.patch];
+    const int d = side_direction(b.side), e = (d + 1) % 3, f = (d + 2) % 3;
+    for (const double te : {0.0, 0.3, 0.55})
+      for (const double tf : {0.0, 0.4, 0.8}) {
+        Eigen::Vector3d uvw;
+        uvw(d) = side_at_end(b.side) ? T.bases[d].hi() : T.bases[d].lo();
+        uvw(e) = T.bases[e].lo() + te * (T.bases[e].hi() - T.bases[e].lo());
+        uvw(f) = T.bases[f].lo() + tf * (T.bases[f].hi() - T.bases[f].lo());
+        SurfaceSample sample;
+        std::array<Eigen::VectorXd, 3> value;
+        std::array<int, 3> first{};
+        for (int c = 0; c < 3; ++c) {
+          const int span = T.bases[c].span(uvw(c));
+          value[c] = T.bases[c].values(span, uvw(c));
+          first[c] = span - T.bases[c].degree();
+        }
+        for (int k = 0; k < value[2].size(); ++k)
+          for (int j = 0; j < value[1].size(); ++j)
+            for (int i = 0; i < value[0].size(); ++i)
+              if (const double v = value[0](i) * value[1](j) * value[2](k); v != 0) {
+                const int a = T.index(first[0] + i, first[1] + j, first[2] + k);
+                sample.control.push_back(a);
+                sample.value.push_back(v);
+                touched.insert(s.points[b.patch].free[a]);
+              }
+        const Eigen::Vector3d y = T.point(uvw);
+        sample.target = 0.9 * y, sample.normal = y.normalized(), sample.weight = 2.0;
+        surface[b.patch].push_back(std::move(sample));
+      }
+  }
+  ASSERT_FALSE(touched.count(-1));  // every control point is free
+  SplineEnergy energy(fit, s.points, s.unknowns, s.n, s.anchor, s.anchor_weight);
+  const double barrier = energy.evaluate(s.x.data(), kBarrierEps, nullptr);
+  energy.set_surface(&surface);
+  std::vector<double> gradient(energy.num_parameters());
+  const double e = energy.evaluate(s.x.data(), kBarrierEps, gradient.data());
+  ASSERT_TRUE(std::isfinite(barrier));
+  EXPECT_GT(e, barrier * (1 + 1e-6));  // the samples are off their targets
+  double scale = 0;
+  for (const double g : gradient) scale = std::max(scale, std::abs(g));
+  const double h = 1e-6;
+  for (const int u : touched)
+    for (int c = 0; c < 3; ++c) {
+      std::vector<double> x = s.x;
+      x[3 * u + c] += h;
+      const double plus = energy.evaluate(x.data(), kBarrierEps, nullptr);
+      x[3 * u + c] -= 2 * h;
+      const double minus = energy.evaluate(x.data(), kBarrierEps, nullptr);
+      EXPECT_NEAR(gradient[3 * u + c], (plus - minus) / (2 * h), 1e-6 * scale) << "unknown " << u << " coordinate " << c;
+    }
 }
 
 }  // namespace
