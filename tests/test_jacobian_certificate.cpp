@@ -15,6 +15,7 @@
 #include "ballmap/fit/jacobian_stats.h"
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"
+#include "test_pushed_ball.h"
 
 namespace ballmap {
 namespace {
@@ -95,15 +96,6 @@ TEST(JacobianCertificate, FindsAFoldBetweenEverySampledPoint) {
   EXPECT_FALSE(shallow.positive());
 }
 
-// The exact 4-element ball with inner-cube control point (3, 3, 3) pushed t spacings along u.
-Multipatch pushed_ball(double t) {
-  Multipatch fit = cubed_sphere_ball(3, 4);
-  TensorVolume& cube = fit.patches[0];
-  const Eigen::RowVector3d step = cube.control.row(cube.index(4, 3, 3)) - cube.control.row(cube.index(3, 3, 3));
-  cube.control.row(cube.index(3, 3, 3)) += t * step;
-  return fit;
-}
-
 // As the push grows, det J first turns negative between the nodes (where its minimum is): the
 // push found by bisection has det J > 0 at every check point and an element proved negative.
 // untangle_spline sees that fold only through the certificate's points: without them the spline
@@ -112,15 +104,15 @@ Multipatch pushed_ball(double t) {
 TEST(JacobianCertificate, ItsPointsLetTheUntanglingRemoveAFoldBetweenTheNodes) {
   const Multipatch ball = cubed_sphere_ball(3, 4);
   double valid = 0, folded = 8;  // det J > 0 at every check point / not
-  ASSERT_GT(spline_quality(pushed_ball(folded), ball, 1).nodes.nonpositive, 0);
+  ASSERT_GT(spline_quality(pushed_ball(4, 3, folded), ball, 1).nodes.nonpositive, 0);
   Multipatch fit;
   for (int i = 0; i < 60; ++i) {
     const double t = 0.5 * (valid + folded);
-    const SplineQuality q = spline_quality(pushed_ball(t), ball, 1);
+    const SplineQuality q = spline_quality(pushed_ball(4, 3, t), ball, 1);
     if (q.gauss.nonpositive + q.nodes.nonpositive > 0) {
       folded = t;
     } else if (q.certificate.negative > 0) {
-      fit = pushed_ball(t);
+      fit = pushed_ball(4, 3, t);
       break;
     } else {
       valid = t;

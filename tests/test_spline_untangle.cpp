@@ -16,6 +16,7 @@
 #include "ballmap/fit/multipatch_dofs.h"
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"
+#include "test_pushed_ball.h"
 
 namespace ballmap {
 namespace {
@@ -252,17 +253,9 @@ TEST(SplineUntangle, LeavesAValidSplineUntouched) {
 // improve_spline: an inner-cube control point of the 8-element ball pushed 3.3 spacings along u,
 // so the elements there nearly collapse (still valid, smallest D 0.026; the exact ball's is 0.7).
 // The interior control points near them restore the volume; the shells keep every control point.
-Multipatch nearly_collapsed_ball(double t) {
-  Multipatch fit = cubed_sphere_ball(3, 8);
-  TensorVolume& cube = fit.patches[0];
-  const Eigen::RowVector3d step = cube.control.row(cube.index(6, 5, 5)) - cube.control.row(cube.index(5, 5, 5));
-  cube.control.row(cube.index(5, 5, 5)) += t * step;
-  return fit;
-}
-
 TEST(SplineImprove, RaisesTheSmallestVolumeRatioLocally) {
   const Multipatch ball = cubed_sphere_ball(3, 8);
-  Multipatch fit = nearly_collapsed_ball(3.3);
+  Multipatch fit = pushed_ball(8, 5, 3.3);
   const Multipatch before = fit;
   SplineQuality quality = spline_quality(fit, ball, 1);
   const SplineImproveResult r = improve_spline(fit, ball, 1, quality);
