@@ -96,6 +96,31 @@ TEST(JacobianCertificate, FindsAFoldBetweenEverySampledPoint) {
   EXPECT_FALSE(shallow.positive());
 }
 
+// One cubic element x = ((u - a)³/3, v, w), a = 1/3: det J = (u - a)² >= 0 touches 0 on the plane
+// u = a, which no node of any subdivision meets, so the boxes on it are never proved and never
+// refuted; at depth 12 there are ~4¹² of them. The budget of boxes per element stops the search:
+// the element is uncertain, its bound still a lower bound of det J (<= 0), and det J > 0 at every
+// node examined.
+TEST(JacobianCertificate, AnElementWhereDetJTouchesZeroStaysUncertainAtABoundedCost) {
+  const double a = 1.0 / 3;
+  const BSplineBasis b = BSplineBasis::uniform(3, 1);
+  const double f0 = -a * a * a / 3, f1 = (1 - a) * (1 - a) * (1 - a) / 3;  // f(0), f(1); f' = (u - a)²
+  const double x[4] = {f0, f0 + a * a / 3, f1 - (1 - a) * (1 - a) / 3, f1};  // Bernstein coefficients of f
+  Eigen::Matrix<double, Eigen::Dynamic, 3> control(64, 3);
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) control.row(i + 4 * (j + 4 * k)) << x[i], j / 3.0, k / 3.0;
+  Multipatch mp;
+  mp.patches.emplace_back(std::array<BSplineBasis, 3>{b, b, b}, control);
+  ASSERT_NEAR(mp.patches[0].jacobian(Eigen::Vector3d(0.8, 0.3, 0.6)).determinant(), (0.8 - a) * (0.8 - a), 1e-14);
+  const JacobianCertificate c = certify_jacobian(mp, 12);
+  EXPECT_EQ(c.uncertain, 1);
+  EXPECT_EQ(c.negative, 0);
+  EXPECT_LE(c.lower_bound, 0);
+  EXPECT_GT(c.min_det, 0);
+  EXPECT_NEAR(c.min_uvw.x(), a, 0.01);
+}
+
 // As the push grows, det J first turns negative between the nodes (where its minimum is): the
 // push found by bisection has det J > 0 at every check point and an element proved negative.
 // untangle_spline sees that fold only through the certificate's points: without them the spline

@@ -38,9 +38,14 @@ struct BernsteinTransform {
   }
 };
 
+// Boxes examined per element at most (depth first): where det J touches 0 between the nodes the
+// uncertain boxes multiply with depth, and the element stays uncertain at a bounded cost.
+constexpr int kMaxBoxesPerElement = 512;
+
 struct Box {
   std::array<double, 3> lo, hi;
   int depth;
+  double parent_bound = std::numeric_limits<double>::infinity();  // the bound of the box it was split from
 };
 
 // The outcome of one element: 1 certified, -1 negative, 0 uncertain; its bound and smallest node value.
@@ -58,7 +63,12 @@ ElementResult certify_element(const TensorVolume& V, const std::array<const Bern
   ElementResult r;
   std::vector<Box> boxes{element};
   std::vector<double> c(static_cast<size_t>(n0) * n1 * n2), next(c.size());
-  while (!boxes.empty()) {
+  for (int examined = 0; !boxes.empty(); ++examined) {
+    if (examined == kMaxBoxesPerElement) {  // the boxes left are neither proved nor refuted
+      for (const Box& left : boxes) r.bound = std::min(r.bound, left.parent_bound);
+      r.state = 0;
+      return r;
+    }
     const Box B = boxes.back();
     boxes.pop_back();
     double hadamard = 0;
@@ -100,7 +110,7 @@ ElementResult certify_element(const TensorVolume& V, const std::array<const Bern
     }
     for (int octant = 0; octant < 8; ++octant) {
       Box child = B;
-      child.depth = B.depth + 1;
+      child.depth = B.depth + 1, child.parent_bound = bound;
       for (int d = 0; d < 3; ++d) {
         const double mid = 0.5 * (B.lo[d] + B.hi[d]);
         (octant >> d & 1 ? child.lo[d] : child.hi[d]) = mid;
