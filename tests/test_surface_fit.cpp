@@ -112,23 +112,8 @@ TEST(SurfaceFit, EnergyGradientWithTheSurfaceTermMatchesFiniteDifferences) {
         uvw(d) = side_at_end(b.side) ? T.bases[d].hi() : T.bases[d].lo();
         uvw(e) = T.bases[e].lo() + te * (T.bases[e].hi() - T.bases[e].lo());
         uvw(f) = T.bases[f].lo() + tf * (T.bases[f].hi() - T.bases[f].lo());
-        SurfaceSample sample;
-        std::array<Eigen::VectorXd, 3> value;
-        std::array<int, 3> first{};
-        for (int c = 0; c < 3; ++c) {
-          const int span = T.bases[c].span(uvw(c));
-          value[c] = T.bases[c].values(span, uvw(c));
-          first[c] = span - T.bases[c].degree();
-        }
-        for (int k = 0; k < value[2].size(); ++k)
-          for (int j = 0; j < value[1].size(); ++j)
-            for (int i = 0; i < value[0].size(); ++i)
-              if (const double v = value[0](i) * value[1](j) * value[2](k); v != 0) {
-                const int a = T.index(first[0] + i, first[1] + j, first[2] + k);
-                sample.control.push_back(a);
-                sample.value.push_back(v);
-                touched.insert(s.points[b.patch].free[a]);
-              }
+        SurfaceSample sample = surface_sample(T, uvw);
+        for (const int a : sample.control) touched.insert(s.points[b.patch].free[a]);
         const Eigen::Vector3d y = T.point(uvw);
         sample.target = 0.9 * y, sample.normal = y.normalized(), sample.weight = 2.0;
         surface[b.patch].push_back(std::move(sample));

@@ -289,6 +289,25 @@ void SplineEnergy::update_check_dets(const double* x, int grid, std::vector<std:
   for (const long e : evaluated) work_ += e;
 }
 
+SurfaceSample surface_sample(const TensorVolume& T, const Eigen::Vector3d& uvw) {
+  std::array<int, 3> first{};
+  std::array<Eigen::VectorXd, 3> value;
+  for (int d = 0; d < 3; ++d) {
+    const int span = T.bases[d].span(uvw(d));
+    value[d] = T.bases[d].values(span, uvw(d));
+    first[d] = span - T.bases[d].degree();
+  }
+  SurfaceSample s;
+  for (int c = 0; c < value[2].size(); ++c)
+    for (int b = 0; b < value[1].size(); ++b)
+      for (int a = 0; a < value[0].size(); ++a)
+        if (const double v = value[0](a) * value[1](b) * value[2](c); v != 0) {
+          s.control.push_back(T.index(first[0] + a, first[1] + b, first[2] + c));
+          s.value.push_back(v);
+        }
+  return s;
+}
+
 DirectionTable direction_table(const BSplineBasis& basis, std::vector<double> node, std::vector<double> weight) {
   DirectionTable t;
   t.node = std::move(node);

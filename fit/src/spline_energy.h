@@ -93,6 +93,10 @@ struct SurfaceSample {
   double weight = 0;
 };
 
+// The sample of T's point at uvw: the control rows of the functions nonzero there with their
+// values (target, normal and weight left to the caller).
+SurfaceSample surface_sample(const TensorVolume& T, const Eigen::Vector3d& uvw);
+
 // E_ε of untangle_spline over the unknowns x (3 per free dof); the fixed control points are read
 // from the patches.
 class SplineEnergy {

@@ -115,22 +115,7 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   std::vector<size_t> used;
   for (size_t i = 0; i < samples.size(); ++i) {
     const Sample& S = samples[i];
-    const TensorVolume& T = fit.patches[S.patch];
-    std::array<int, 3> first{};
-    std::array<Eigen::VectorXd, 3> value;
-    for (int d = 0; d < 3; ++d) {
-      const int span = T.bases[d].span(S.uvw(d));
-      value[d] = T.bases[d].values(span, S.uvw(d));
-      first[d] = span - T.bases[d].degree();
-    }
-    SurfaceSample s;
-    for (int c = 0; c < value[2].size(); ++c)
-      for (int b = 0; b < value[1].size(); ++b)
-        for (int a = 0; a < value[0].size(); ++a)
-          if (const double v = value[0](a) * value[1](b) * value[2](c); v != 0) {
-            s.control.push_back(T.index(first[0] + a, first[1] + b, first[2] + c));
-            s.value.push_back(v);
-          }
+    SurfaceSample s = surface_sample(fit.patches[S.patch], S.uvw);
     if (std::none_of(s.control.begin(), s.control.end(), [&](int c) { return points[S.patch].free[c] >= 0; })) continue;
     s.weight = weight * S.weight;
     where.emplace_back(S.patch, static_cast<int>(surf[S.patch].size()));
