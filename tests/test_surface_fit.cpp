@@ -5,6 +5,7 @@
 // boundary control points free) against finite differences.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
