@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // fit_boundary_to_surface: a bump on the boundary of the exact seven-patch ball pulled back onto a
-// triangulated sphere with det J > 0 kept and the far side untouched; a spline on the surface
-// and a folded one left alone; the gradient of the pass's energy (barrier plus surface term, the
+// triangulated sphere with det J > 0 kept and the far side untouched, in any units; a spline on
+// the surface and a folded one left alone; the gradient of the pass's energy (barrier plus surface term, the
 // boundary control points free) against finite differences.
 #include <gtest/gtest.h>
 
@@ -88,6 +88,27 @@ TEST(SurfaceFit, LeavesASplineOnTheSurfaceAndAFoldedOneUntouched) {
   ASSERT_GT(folded_quality.gauss.nonpositive + folded_quality.nodes.nonpositive, 0);
   EXPECT_FALSE(fit_boundary_to_surface(folded, ball, V, F, kBallVolume, folded_quality, 0.002).improved);
   expect_same_controls(folded, folded_before);
+}
+
+// The pass on the bumped ball in other units (every length times s): it pulls the bump back at
+// every scale. A solve's first step -∇E goes with 1/s and the room to the barrier with s, so the
+// line search must be able to shorten it by 10¹² (with Ceres' 20 trials the solve at s = 10⁻⁶
+// ended where it started and the pass kept nothing).
+TEST(SurfaceFit, PullsABumpBackInAnyUnits) {
+  RowMatrixX3d V0;
+  RowMatrixX3i F;
+  sphere_surface(64, V0, F);
+  const Multipatch ball = cubed_sphere_ball(3, 4);
+  for (const double s : {1e-6, 1e6}) {
+    Multipatch fit = bumped_ball(0.15);
+    for (TensorVolume& T : fit.patches) T.control *= s;
+    const double volume = kBallVolume * s * s * s;
+    SplineQuality quality = spline_quality(fit, ball, volume);
+    const SplineSurfaceFitResult r = fit_boundary_to_surface(fit, ball, s * V0, F, volume, quality, 0.002);
+    EXPECT_TRUE(r.improved) << "scale " << s;
+    EXPECT_LT(r.max_after, r.max_before / 5) << "scale " << s;
+    EXPECT_TRUE(certify_jacobian(fit).positive()) << "scale " << s;
+  }
 }
 
 // The surface pass's energy on the bumped ball, every dof free (the boundary ones untied, as in the

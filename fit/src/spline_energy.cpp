@@ -24,6 +24,14 @@ namespace {
 
 constexpr int kMaxLbfgsIterations = 100;  // per solve: the check grids are evaluated after each
 
+// Step sizes a line search may try (Ceres' default is 20). A solve's first step is -∇E, whose
+// length goes with 1/L for a model of size L (E does not depend on the units) and grows with the
+// barrier's steepness near a collapsing element, while the room to the barrier goes with L. Each
+// failed trial shortens the step by a factor between 0.6 and 10⁻³, and after 20 the solve ended
+// where it started: the surface pass on the bump scaled by 10⁻⁶ (test_surface_fit), the
+// elephant's surface pass with two element rings at its 8th solve, with 10x its weight at its first.
+constexpr int kLineSearchTrials = 60;
+
 constexpr double kTheta = 0.8;
 
 // A free boundary control point is tied to its fitted position by kAnchorWeight times the energy
@@ -420,6 +428,7 @@ int lbfgs_solve(const SplineEnergy& energy, double eps, double* x, long work_lim
   o.line_search_direction_type = ceres::LBFGS;
   o.use_approximate_eigenvalue_bfgs_scaling = true;
   o.max_num_iterations = kMaxLbfgsIterations;
+  o.max_num_line_search_step_size_iterations = kLineSearchTrials;
   o.callbacks.push_back(&limit);
   o.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
