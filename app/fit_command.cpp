@@ -306,27 +306,29 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     }
   }
   // Boundary fidelity: where the valid fit's boundary is farther than surface_above from the input
-  // surface, the control points nearby pull it onto the surface under the barrier.
+  // surface, the control points nearby pull it onto the surface under the barrier; where that
+  // leaves it farther than refine_above, regional passes around its worst points.
   nlohmann::json surface_fit = nullptr;
   if (folds == 0 && cmd.surface_above > 0) {
     const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
                                                                  : ball_layout(options.layout, options.degree, options.elements);
     const double volume_error_before = q.volume_error_rel;
     const double min_scaled_before = std::min(q.gauss.min_scaled, q.nodes.min_scaled);
-    const SplineSurfaceFitResult sf = fit_boundary_to_surface(spline, layout, b.input, surface, volume, q, cmd.surface_above);
+    const SplineSurfaceFitResult sf = fit_boundary_to_surface(spline, layout, b.input, surface, volume, q, cmd.surface_above,
+                                                                cmd.refine_above);
     if (sf.free_control_points > 0) {
       std::cerr << "[fit         ] surface: "
                 << (sf.improved ? (sf.fallback ? "kept the state with the smallest max" : "kept")
                                 : "not kept (the boundary error would not fall, or det J would not stay > 0)")
                 << ": boundary max " << sf.max_before << " -> " << sf.max_after << ", rms " << sf.rms_before << " -> "
                 << sf.rms_after << " of the diagonal, " << sf.free_control_points << " free control points, " << sf.samples
-                << " boundary points, " << sf.solves << " solves, " << sf.repair_rounds << " untangling rounds between the nodes, " << sf.work << " point evaluations, " << sf.seconds << " s\n";
+                << " boundary points, " << sf.solves << " solves, " << sf.regions << " regional passes, " << sf.repair_rounds << " untangling rounds between the nodes, " << sf.work << " point evaluations, " << sf.seconds << " s\n";
       surface_fit = {{"kept", sf.improved}, {"fallback", sf.fallback},
                      {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
                      {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
                      {"volume_error_rel_before", volume_error_before}, {"min_scaled_jacobian_before", min_scaled_before},
                      {"free_control_points", sf.free_control_points}, {"boundary_points", sf.samples},
-                     {"active_points", sf.active_points}, {"solves", sf.solves}, {"repair_rounds", sf.repair_rounds},
+                     {"active_points", sf.active_points}, {"solves", sf.solves}, {"regions", sf.regions}, {"repair_rounds", sf.repair_rounds},
                      {"work", sf.work}, {"seconds", sf.seconds}};
     }
   }

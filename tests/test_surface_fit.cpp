@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // fit_boundary_to_surface: a bump on the boundary of the exact seven-patch ball pulled back onto a
-// triangulated sphere with det J > 0 kept and the far side untouched, in any units; a spline on
+// triangulated sphere with det J > 0 kept and the far side untouched, in any units, and further by
+// regional passes where the whole pass stops; a spline on
 // the surface and a folded one left alone; the gradient of the pass's energy (barrier plus surface term, the
 // boundary control points free) against finite differences.
 #include <gtest/gtest.h>
@@ -65,6 +66,33 @@ TEST(SurfaceFit, PullsABumpBackOntoTheSurface) {
   // every one.
   EXPECT_TRUE(fit.patches[2].control == before.patches[2].control);
   EXPECT_FALSE(fit.patches[1].control == before.patches[1].control);
+}
+
+TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
+  // Bumps on two opposite shells and a work limit (point evaluations, not time) that ends the pass
+  // over the whole boundary after 2 solves. The regional passes, each with that limit, go on
+  // around the worst spots and leave a lower max (measured: 1.3e-4 -> 9.6e-5 of the diagonal,
+  // 2 regions; without them the result is the whole pass's).
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  sphere_surface(64, V, F);
+  const Multipatch ball = cubed_sphere_ball(3, 4);
+  Multipatch two = bumped_ball(0.15);
+  TensorVolume& other = two.patches[2];
+  other.control.row(other.index(3, 3, other.count(2) - 1)) *= 1.12;
+  constexpr long kLimit = 3'000'000;
+  Multipatch whole = two, regional = two;
+  SplineQuality q_whole = spline_quality(whole, ball, kBallVolume), q_regional = q_whole;
+  ASSERT_EQ(q_whole.gauss.nonpositive + q_whole.nodes.nonpositive, 0);
+  const SplineSurfaceFitResult a = fit_boundary_to_surface(whole, ball, V, F, kBallVolume, q_whole, 1e-5, 0, kLimit);
+  const SplineSurfaceFitResult b = fit_boundary_to_surface(regional, ball, V, F, kBallVolume, q_regional, 1e-5, 1e-5, kLimit);
+  EXPECT_EQ(a.regions, 0);
+  EXPECT_GE(b.regions, 1);
+  EXPECT_LT(b.max_after, 0.9 * a.max_after);
+  EXPECT_DOUBLE_EQ(b.max_after, spline_boundary_error(regional, V, F).max_rel);
+  EXPECT_EQ(gauss_jacobian_stats(regional, 5).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(regional).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(regional).positive());
 }
 
 TEST(SurfaceFit, LeavesASplineOnTheSurfaceAndAFoldedOneUntouched) {

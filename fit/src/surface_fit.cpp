@@ -26,12 +26,23 @@ namespace {
 constexpr double kSurfaceWeight = 10;
 // spline_boundary_error's default sampling.
 constexpr int kSamplesPerElement = 4;
+// The regional passes: at most kMaxRegions, each over the boundary within kRegionRadius of the
+// diagonal of the worst point.
+constexpr int kMaxRegions = 8;
+constexpr double kRegionRadius = 0.075;
 
-}  // namespace
+// A ball of space (V's units): a regional pass frees only the boundary samples in it.
+struct Region {
+  Eigen::Vector3d center;
+  double radius = 0;
+};
 
-SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
-                                               const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
-                                               double above, long work_limit) {
+// One pass of fit_boundary_to_surface: over the whole boundary (region null) or over the samples
+// of a region, where it is kept if the max over the region's samples falls and the whole
+// boundary's max and rms do not rise.
+SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, const SurfaceProjector& surface, double diagonal,
+                                    double reference_volume, SplineQuality& quality, double above, long work_limit,
+                                    const Region* region) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, 0, 0);
@@ -42,8 +53,7 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   long gauss_bad = 0, node_bad = 0;
   double gauss_min = 0, node_min = 0;
   r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, node_bad, node_min);
-  const SurfaceProjector surface(V, F);
-  const BoundaryError before = spline_boundary_error(fit, surface, (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm());
+  const BoundaryError before = spline_boundary_error(fit, surface, diagonal);
   r.max_before = r.max_after = before.max_rel, r.rms_before = r.rms_after = before.rms_rel;
   if (gauss_bad + node_bad > 0) {
     r.seconds = seconds();
@@ -98,10 +108,12 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   // The control points near the boundary elements farther than `above` from the surface are free.
   std::vector<std::vector<char>> far(points.size());
   for (size_t p = 0; p < points.size(); ++p) far[p].assign(points[p].in_energy.size(), 0);
-  const std::vector<double> d2 = surface.squared_distances(boundary_points(fit, all_samples));
+  const std::vector<Eigen::Vector3d> y0 = boundary_points(fit, all_samples);
+  const std::vector<double> d2 = surface.squared_distances(y0);
   bool any = false;
   for (size_t i = 0; i < samples.size(); ++i)
-    if (d2[i] > std::pow(above * before.diagonal, 2)) far[samples[i].patch][samples[i].element] = 1, any = true;
+    if (d2[i] > std::pow(above * before.diagonal, 2) && (!region || (y0[i] - region->center).norm() <= region->radius))
+      far[samples[i].patch][samples[i].element] = 1, any = true;
   if (!any) {
     r.seconds = seconds();
     return r;
@@ -138,8 +150,12 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     for (size_t i = 0; i < samples.size(); ++i)
       if (!in_energy[i]) fixed_max2 = std::max(fixed_max2, d2[i]), fixed_sum2 += d2[i];
   }
+  // A regional pass tracks the max over its samples in the energy (the others' do not change).
+  double used_max2 = 0;
+  for (const size_t i : used) used_max2 = std::max(used_max2, d2[i]);
+  const double region_before = std::sqrt(used_max2) / before.diagonal;
   std::vector<double> best;
-  double best_max = before.max_rel;
+  double best_max = region ? region_before : before.max_rel;
   constexpr int kMaxSurfaceSolves = 20, kSurfaceHalvings = 3;
   constexpr double kSurfaceTolerance = 1e-4;
   while (r.solves < kMaxSurfaceSolves && r.work + energy.work() < work_limit) {
@@ -147,13 +163,13 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     std::vector<Eigen::Vector3d> closest, normal;
     const std::vector<Eigen::Vector3d> y = boundary_points(with_unknowns(fit, points, x), used);
     surface.project(y, closest, normal);
-    double max2 = fixed_max2, sum2 = fixed_sum2;
+    double max2 = fixed_max2, sum2 = fixed_sum2, region2 = 0;
     for (size_t i = 0; i < used.size(); ++i) {
       SurfaceSample& s = surf[where[i].first][where[i].second];
       s.target = closest[i], s.normal = normal[i];
-      max2 = std::max(max2, (y[i] - closest[i]).squaredNorm()), sum2 += (y[i] - closest[i]).squaredNorm();
+      region2 = std::max(region2, (y[i] - closest[i]).squaredNorm()), sum2 += (y[i] - closest[i]).squaredNorm();
     }
-    const double max_rel = std::sqrt(max2) / before.diagonal;
+    const double max_rel = std::sqrt(region ? region2 : std::max(max2, region2)) / before.diagonal;
     if (max_rel < best_max && std::sqrt(sum2 / static_cast<double>(samples.size())) / before.diagonal <= before.rms_rel)
       best = x, best_max = max_rel;
     const double e_before = energy.evaluate(x.data(), kBarrierEps, nullptr);
@@ -201,7 +217,12 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     }
     const BoundaryError after = spline_boundary_error(candidate, surface, before.diagonal);
     r.max_after = after.max_rel, r.rms_after = after.rms_rel;
-    if (after.max_rel < before.max_rel && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.nodes.nonpositive == 0 &&
+    bool falls = after.max_rel < before.max_rel;
+    if (region) {
+      const std::vector<double> a2 = surface.squared_distances(boundary_points(candidate, used));
+      falls = std::sqrt(*std::max_element(a2.begin(), a2.end())) / before.diagonal < region_before && after.max_rel <= before.max_rel;
+    }
+    if (falls && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.nodes.nonpositive == 0 &&
         q.certificate.negative <= quality.certificate.negative) {
       fit = std::move(candidate);
       quality = std::move(q);
@@ -211,6 +232,32 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     }
   }
   r.seconds = seconds();
+  return r;
+}
+
+}  // namespace
+
+SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
+                                               const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
+                                               double above, double regions_above, long work_limit) {
+  const auto start = std::chrono::steady_clock::now();
+  const SurfaceProjector surface(V, F);
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  SplineSurfaceFitResult r = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, nullptr);
+  // Regional passes: one L-BFGS over the whole boundary takes steps no longer than its stiffest
+  // spot allows, so where spots far apart need to move, each moves slowly (the elephant's max
+  // point moved 3.43 -> 3.16 % in the whole pass, 3.43 -> 2.32 % in a pass over its region only).
+  for (int k = 0; k < kMaxRegions && regions_above > 0 && r.free_control_points > 0; ++k) {
+    const BoundaryError e = spline_boundary_error(fit, surface, diagonal);
+    if (e.max_rel <= regions_above) break;
+    const Region region{e.max_point, kRegionRadius * diagonal};
+    const SplineSurfaceFitResult s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region);
+    r.solves += s.solves, r.repair_rounds += s.repair_rounds, r.work += s.work;
+    if (!s.improved) break;
+    ++r.regions;
+    r.improved = true, r.max_after = s.max_after, r.rms_after = s.rms_after;
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 

@@ -21,7 +21,8 @@ struct SplineSurfaceFitResult {
   int free_control_points = 0;
   long samples = 0;        // boundary samples in the energy
   long active_points = 0;  // check points in the energy at the end
-  int solves = 0;
+  int solves = 0;   // over all passes
+  int regions = 0;  // regional passes kept
   int repair_rounds = 0;  // untangle_between_nodes rounds on the states tried
   long work = 0;
   double seconds = 0;
@@ -52,8 +53,12 @@ struct SplineSurfaceFitResult {
 // max (a pull onto the surface can lower the rms and raise the max: david_head_L's latest state
 // halves the rms and raises the max 1.21 % -> 1.40 %); quality is then its. A folded fit, or one whose boundary is within `above`
 // everywhere, is left untouched.
+// Then, while the boundary max is above regions_above (relative; 0: never), at most 8 regional
+// passes: the same over the samples within 7.5 % of the diagonal of the worst boundary point
+// only, each kept if the max over its samples in the energy falls and the whole boundary's max
+// and rms do not rise (else they end). Each pass has work_limit.
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
-                                               double above, long work_limit = kSurfaceWork);
+                                               double above, double regions_above = 0, long work_limit = kSurfaceWork);
 
 }  // namespace ballmap
