@@ -40,6 +40,21 @@ void expect_same_controls(const Multipatch& a, const Multipatch& b) {
   for (size_t p = 0; p < a.patches.size(); ++p) EXPECT_TRUE(a.patches[p].control == b.patches[p].control) << "patch " << p;
 }
 
+// The input surface of the bump tests, a triangulated unit sphere, and the exact 4-element ball.
+struct SphereCase {
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  Multipatch ball = cubed_sphere_ball(3, 4);
+  SphereCase() { sphere_surface(64, V, F); }
+};
+
+// det J > 0 where spline_quality samples, and between by the certificate.
+void expect_valid(const Multipatch& fit) {
+  EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
+  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
+  EXPECT_TRUE(certify_jacobian(fit).positive());
+}
+
 TEST(SurfaceFit, PullsABumpBackOntoTheSurface) {
   RowMatrixX3d V;
   RowMatrixX3i F;
@@ -57,10 +72,8 @@ TEST(SurfaceFit, PullsABumpBackOntoTheSurface) {
   EXPECT_DOUBLE_EQ(r.max_after, spline_boundary_error(fit, V, F).max_rel);
   EXPECT_GT(r.free_control_points, 0);
   EXPECT_GT(r.solves, 0);
-  // Valid where spline_quality samples, and the returned quality is the new spline's.
-  EXPECT_EQ(gauss_jacobian_stats(fit, 5).nonpositive, 0);
-  EXPECT_EQ(node_jacobian_stats(fit).nonpositive, 0);
-  EXPECT_TRUE(certify_jacobian(fit).positive());  // between the nodes too
+  // Valid, and the returned quality is the new spline's.
+  expect_valid(fit);
   EXPECT_EQ(quality.gauss.min_scaled, spline_quality(fit, ball, kBallVolume).gauss.min_scaled);
   // Only control points near the bump move: shell patch 2, on the other side of the ball, keeps
   // every one.
@@ -73,10 +86,10 @@ TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
   // over the whole boundary after 2 solves. The regional passes, each with that limit, go on
   // around the worst spots and leave a lower max (measured: 1.3e-4 -> 9.6e-5 of the diagonal,
   // 2 regions; without them the result is the whole pass's).
-  RowMatrixX3d V;
-  RowMatrixX3i F;
-  sphere_surface(64, V, F);
-  const Multipatch ball = cubed_sphere_ball(3, 4);
+  const SphereCase s;
+  const RowMatrixX3d& V = s.V;
+  const RowMatrixX3i& F = s.F;
+  const Multipatch& ball = s.ball;
   Multipatch two = bumped_ball(0.15);
   TensorVolume& other = two.patches[2];
   other.control.row(other.index(3, 3, other.count(2) - 1)) *= 1.12;
@@ -90,9 +103,7 @@ TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
   EXPECT_GE(b.regions, 1);
   EXPECT_LT(b.max_after, 0.9 * a.max_after);
   EXPECT_DOUBLE_EQ(b.max_after, spline_boundary_error(regional, V, F).max_rel);
-  EXPECT_EQ(gauss_jacobian_stats(regional, 5).nonpositive, 0);
-  EXPECT_EQ(node_jacobian_stats(regional).nonpositive, 0);
-  EXPECT_TRUE(certify_jacobian(regional).positive());
+  expect_valid(regional);
 }
 
 TEST(SurfaceFit, LeavesASplineOnTheSurfaceAndAFoldedOneUntouched) {
