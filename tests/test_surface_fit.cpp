@@ -100,9 +100,23 @@ TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
   const SplineSurfaceFitResult a = fit_boundary_to_surface(whole, ball, V, F, kBallVolume, q_whole, 1e-5, 0, kLimit);
   const SplineSurfaceFitResult b = fit_boundary_to_surface(regional, ball, V, F, kBallVolume, q_regional, 1e-5, 1e-5, kLimit);
   EXPECT_EQ(a.regions, 0);
+  EXPECT_TRUE(a.passes.empty());
   EXPECT_GE(b.regions, 1);
   EXPECT_LT(b.max_after, 0.9 * a.max_after);
   EXPECT_DOUBLE_EQ(b.max_after, spline_boundary_error(regional, V, F).max_rel);
+  // Every pass tried is recorded: the kept ones with the max in their region fallen and no
+  // reason, a last one not kept with its reason.
+  ASSERT_GE(b.passes.size(), static_cast<size_t>(b.regions));
+  for (int k = 0; k < b.regions; ++k) {
+    EXPECT_TRUE(b.passes[k].kept);
+    EXPECT_TRUE(b.passes[k].rejected.empty());
+    EXPECT_LT(b.passes[k].region_max_after, b.passes[k].region_max_before);
+  }
+  EXPECT_DOUBLE_EQ(b.passes[b.regions - 1].max_after, b.max_after);
+  if (b.passes.size() > static_cast<size_t>(b.regions)) {
+    EXPECT_FALSE(b.passes.back().kept);
+    EXPECT_FALSE(b.passes.back().rejected.empty());
+  }
   expect_valid(regional);
 }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -154,6 +155,7 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
   double used_max2 = 0;
   for (const size_t i : used) used_max2 = std::max(used_max2, d2[i]);
   const double region_before = std::sqrt(used_max2) / before.diagonal;
+  r.region_max_before = r.region_max_after = region_before;
   std::vector<double> best;
   double best_max = region ? region_before : before.max_rel;
   constexpr int kMaxSurfaceSolves = 20, kSurfaceHalvings = 3;
@@ -217,19 +219,31 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
     }
     const BoundaryError after = spline_boundary_error(candidate, surface, before.diagonal);
     r.max_after = after.max_rel, r.rms_after = after.rms_rel;
-    bool falls = after.max_rel < before.max_rel;
     if (region) {
       const std::vector<double> a2 = surface.squared_distances(boundary_points(candidate, used));
-      falls = std::sqrt(*std::max_element(a2.begin(), a2.end())) / before.diagonal < region_before && after.max_rel <= before.max_rel;
+      r.region_max_after = std::sqrt(*std::max_element(a2.begin(), a2.end())) / before.diagonal;
     }
-    if (falls && after.rms_rel <= before.rms_rel && q.gauss.nonpositive + q.nodes.nonpositive == 0 &&
-        q.certificate.negative <= quality.certificate.negative) {
+    const auto number = [](double v) { return std::to_string(v); };
+    std::string why;
+    if (region && r.region_max_after >= region_before)
+      why = "the max in the region would not fall (" + number(region_before) + " -> " + number(r.region_max_after) + ")";
+    else if (region ? after.max_rel > before.max_rel : after.max_rel >= before.max_rel)
+      why = "the boundary max would not fall (" + number(before.max_rel) + " -> " + number(after.max_rel) + ")";
+    else if (after.rms_rel > before.rms_rel)
+      why = "the boundary rms would rise (" + number(before.rms_rel) + " -> " + number(after.rms_rel) + ")";
+    else if (q.gauss.nonpositive + q.nodes.nonpositive > 0)
+      why = "det J <= 0 at " + std::to_string(q.gauss.nonpositive + q.nodes.nonpositive) + " points";
+    else if (q.certificate.negative > quality.certificate.negative)
+      why = "the certificate finds " + std::to_string(q.certificate.negative) + " negative elements";
+    if (why.empty()) {
       fit = std::move(candidate);
       quality = std::move(q);
       r.improved = true;
       r.fallback = state == &best;
+      r.rejected.clear();
       break;
     }
+    r.rejected += (r.rejected.empty() ? "" : "; ") + std::string(state == &best ? "smallest max: " : "latest: ") + why;
   }
   r.seconds = seconds();
   return r;
@@ -253,6 +267,8 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     const Region region{e.max_point, kRegionRadius * diagonal};
     const SplineSurfaceFitResult s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region);
     r.solves += s.solves, r.repair_rounds += s.repair_rounds, r.work += s.work;
+    r.passes.push_back({region.center, s.region_max_before, s.region_max_after, s.max_after, s.rms_after, s.free_control_points,
+                        s.solves, s.seconds, s.improved, s.rejected});
     if (!s.improved) break;
     ++r.regions;
     r.improved = true, r.max_after = s.max_after, r.rms_after = s.rms_after;

@@ -3,6 +3,9 @@
 // (closest points, re-set before every solve) under untangle_spline's barrier, so it stays valid.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "ballmap/core/tet_mesh.h"
 #include "ballmap/fit/multipatch.h"
 #include "ballmap/fit/spline_quality.h"
@@ -14,6 +17,17 @@ namespace ballmap {
 // refined fit (4080 free control points) takes 1.6·10⁹ for its 20 solves, 196 s.
 inline constexpr long kSurfaceWork = 4'000'000'000;
 
+// One regional pass of fit_boundary_to_surface.
+struct RegionalPass {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // the worst boundary point it started from
+  double region_max_before = 0, region_max_after = 0;  // over its samples in the energy, relative
+  double max_after = 0, rms_after = 0;  // the whole boundary's, of the state written back, else the last tried
+  int free_control_points = 0, solves = 0;
+  double seconds = 0;
+  bool kept = false;
+  std::string rejected;  // why no state was written back, else empty
+};
+
 struct SplineSurfaceFitResult {
   bool improved = false;
   bool fallback = false;  // the state written back is not the latest but the one with the smallest max
@@ -23,6 +37,9 @@ struct SplineSurfaceFitResult {
   long active_points = 0;  // check points in the energy at the end
   int solves = 0;   // over all passes
   int regions = 0;  // regional passes kept
+  std::vector<RegionalPass> passes;  // every regional pass tried, in order
+  double region_max_before = 0, region_max_after = 0;  // a single regional pass's (see RegionalPass)
+  std::string rejected;  // why no state was written back (the latest's reason, then the fallback's), else empty
   int repair_rounds = 0;  // untangle_between_nodes rounds on the states tried
   long work = 0;
   double seconds = 0;
@@ -56,7 +73,8 @@ struct SplineSurfaceFitResult {
 // Then, while the boundary max is above regions_above (relative; 0: never), at most 8 regional
 // passes: the same over the samples within 7.5 % of the diagonal of the worst boundary point
 // only, each kept if the max over its samples in the energy falls and the whole boundary's max
-// and rms do not rise (else they end). Each pass has work_limit.
+// and rms do not rise (else they end). Each pass has work_limit; each is in `passes`, with the
+// reason it was not kept.
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
                                                double above, double regions_above = 0, long work_limit = kSurfaceWork);
