@@ -31,6 +31,7 @@ constexpr int kSamplesPerElement = 4;
 // diagonal of the worst point.
 constexpr int kMaxRegions = 8;
 constexpr double kRegionRadius = 0.075;
+constexpr int kCheckGridRetries = 2;
 
 // A ball of space (V's units): a regional pass frees only the boundary samples in it.
 struct Region {
@@ -40,13 +41,16 @@ struct Region {
 
 // One pass of fit_boundary_to_surface: over the whole boundary (region null) or over the samples
 // of a region, where it is kept if the max over the region's samples falls and the whole
-// boundary's max and rms do not rise.
+// boundary's max and rms do not rise. extra: points the check grid holds (untangle_setup).
+// between_nodes: where the states tried had det J <= 0 between the check points (the certificate's
+// negative_points before untangle_between_nodes).
 SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, const SurfaceProjector& surface, double diagonal,
                                     double reference_volume, SplineQuality& quality, double above, long work_limit,
-                                    const Region* region) {
+                                    const Region* region, const std::vector<PatchPoint>& extra,
+                                    std::vector<PatchPoint>& between_nodes) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  UntangleSetup setup = untangle_setup(fit, ball, 0, 0);
+  UntangleSetup setup = untangle_setup(fit, ball, 0, 0, extra);
   const std::vector<PatchPoints>& points = setup.points;
   std::vector<double>& x = setup.x;
   SplineSurfaceFitResult r;
@@ -214,6 +218,7 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
     Multipatch candidate = with_unknowns(fit, points, *state);
     SplineQuality q = spline_quality(candidate, ball, reference_volume);
     if (q.certificate.negative > quality.certificate.negative) {
+      between_nodes.insert(between_nodes.end(), q.certificate.negative_points.begin(), q.certificate.negative_points.end());
       const CertificateRepairResult c = untangle_between_nodes(candidate, ball, reference_volume, q);
       r.repair_rounds += c.rounds, r.work += c.work;
     }
@@ -257,7 +262,9 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   const auto start = std::chrono::steady_clock::now();
   const SurfaceProjector surface(V, F);
   const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
-  SplineSurfaceFitResult r = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, nullptr);
+  std::vector<PatchPoint> between_nodes;
+  SplineSurfaceFitResult r =
+      surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, nullptr, {}, between_nodes);
   // Regional passes: one L-BFGS over the whole boundary takes steps no longer than its stiffest
   // spot allows, so where spots far apart need to move, each moves slowly (the elephant's max
   // point moved 3.43 -> 3.16 % in the whole pass, 3.43 -> 2.32 % in a pass over its region only).
@@ -265,10 +272,19 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     const BoundaryError e = spline_boundary_error(fit, surface, diagonal);
     if (e.max_rel <= regions_above) break;
     const Region region{e.max_point, kRegionRadius * diagonal};
-    const SplineSurfaceFitResult s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region);
-    r.solves += s.solves, r.repair_rounds += s.repair_rounds, r.work += s.work;
-    r.passes.push_back({region.center, s.region_max_before, s.region_max_after, s.max_after, s.rms_after, s.free_control_points,
-                        s.solves, s.seconds, s.improved, s.rejected});
+    // Where the certificate found folds between the check points, the pass runs again with them in
+    // the check grid, so the barrier holds there (at most kCheckGridRetries times).
+    std::vector<PatchPoint> extra;
+    SplineSurfaceFitResult s;
+    for (int retry = 0; retry <= kCheckGridRetries; ++retry) {
+      std::vector<PatchPoint> folds;
+      s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region, extra, folds);
+      r.solves += s.solves, r.repair_rounds += s.repair_rounds, r.work += s.work;
+      r.passes.push_back({region.center, s.region_max_before, s.region_max_after, s.max_after, s.rms_after,
+                          s.free_control_points, s.solves, s.seconds, s.improved, s.rejected, static_cast<int>(extra.size())});
+      if (s.improved || folds.empty()) break;
+      extra.insert(extra.end(), folds.begin(), folds.end());
+    }
     if (!s.improved) break;
     ++r.regions;
     r.improved = true, r.max_after = s.max_after, r.rms_after = s.rms_after;

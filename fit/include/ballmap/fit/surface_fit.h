@@ -26,6 +26,7 @@ struct RegionalPass {
   double seconds = 0;
   bool kept = false;
   std::string rejected;  // why no state was written back, else empty
+  int extra_points = 0;  // points between the check points an earlier try at this region folded, in its check grid
 };
 
 struct SplineSurfaceFitResult {
@@ -73,8 +74,12 @@ struct SplineSurfaceFitResult {
 // Then, while the boundary max is above regions_above (relative; 0: never), at most 8 regional
 // passes: the same over the samples within 7.5 % of the diagonal of the worst boundary point
 // only, each kept if the max over its samples in the energy falls and the whole boundary's max
-// and rms do not rise (else they end). Each pass has work_limit; each is in `passes`, with the
-// reason it was not kept.
+// and rms do not rise (else they end). Where a regional pass is not kept and the certificate
+// found det J <= 0 between the check points of a state it tried, it runs again with those points
+// (its negative_points) in the check grid, at most twice, so the barrier holds there too (the
+// elephant's second spot: 3.14 -> 1.43 % in its region, rejected for 4 negative elements; kept
+// at 2.22 % on the second retry, and the passes after it took the max to 2.21 %). Each
+// pass has work_limit; each try is in `passes`, with the reason it was not kept.
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
                                                double above, double regions_above = 0, long work_limit = kSurfaceWork);
