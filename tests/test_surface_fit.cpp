@@ -105,18 +105,18 @@ TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
   EXPECT_LT(b.max_after, 0.9 * a.max_after);
   EXPECT_DOUBLE_EQ(b.max_after, spline_boundary_error(regional, V, F).max_rel);
   // Every pass tried is recorded: the kept ones with the max in their region fallen and no
-  // reason, a last one not kept with its reason.
-  ASSERT_GE(b.passes.size(), static_cast<size_t>(b.regions));
-  for (int k = 0; k < b.regions; ++k) {
-    EXPECT_TRUE(b.passes[k].kept);
-    EXPECT_TRUE(b.passes[k].rejected.empty());
-    EXPECT_LT(b.passes[k].region_max_after, b.passes[k].region_max_before);
+  // reason, the others with their reason; the last kept one left the result's max.
+  int kept = 0;
+  const RegionalPass* last_kept = nullptr;
+  for (const RegionalPass& p : b.passes) {
+    EXPECT_EQ(p.rejected.empty(), p.kept);
+    if (!p.kept) continue;
+    ++kept, last_kept = &p;
+    EXPECT_LT(p.region_max_after, p.region_max_before);
   }
-  EXPECT_DOUBLE_EQ(b.passes[b.regions - 1].max_after, b.max_after);
-  if (b.passes.size() > static_cast<size_t>(b.regions)) {
-    EXPECT_FALSE(b.passes.back().kept);
-    EXPECT_FALSE(b.passes.back().rejected.empty());
-  }
+  EXPECT_EQ(kept, b.regions);
+  ASSERT_NE(last_kept, nullptr);
+  EXPECT_DOUBLE_EQ(last_kept->max_after, b.max_after);
   expect_valid(regional);
 }
 
