@@ -42,12 +42,12 @@ struct Region {
 // One pass of fit_boundary_to_surface: over the whole boundary (region null) or over the samples
 // of a region, where it is kept if the max over the region's samples falls and the whole
 // boundary's max and rms do not rise. extra: points the check grid holds (untangle_setup).
-// between_nodes: where the states tried had det J <= 0 between the check points (the certificate's
-// negative_points before untangle_between_nodes).
+// between_nodes (if not null): where the states tried had det J <= 0 between the check points (the
+// certificate's negative_points before untangle_between_nodes).
 SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, const SurfaceProjector& surface, double diagonal,
                                     double reference_volume, SplineQuality& quality, double above, long work_limit,
                                     const Region* region, const std::vector<PatchPoint>& extra,
-                                    std::vector<PatchPoint>& between_nodes) {
+                                    std::vector<PatchPoint>* between_nodes) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, 0, 0, extra);
@@ -218,7 +218,8 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
     Multipatch candidate = with_unknowns(fit, points, *state);
     SplineQuality q = spline_quality(candidate, ball, reference_volume);
     if (q.certificate.negative > quality.certificate.negative) {
-      between_nodes.insert(between_nodes.end(), q.certificate.negative_points.begin(), q.certificate.negative_points.end());
+      if (between_nodes)
+        between_nodes->insert(between_nodes->end(), q.certificate.negative_points.begin(), q.certificate.negative_points.end());
       const CertificateRepairResult c = untangle_between_nodes(candidate, ball, reference_volume, q);
       r.repair_rounds += c.rounds, r.work += c.work;
     }
@@ -262,9 +263,8 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   const auto start = std::chrono::steady_clock::now();
   const SurfaceProjector surface(V, F);
   const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
-  std::vector<PatchPoint> between_nodes;
   SplineSurfaceFitResult r =
-      surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, nullptr, {}, between_nodes);
+      surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, nullptr, {}, nullptr);
   // Regional passes: one L-BFGS over the whole boundary takes steps no longer than its stiffest
   // spot allows, so where spots far apart need to move, each moves slowly (the elephant's max
   // point moved 3.43 -> 3.16 % in the whole pass, 3.43 -> 2.32 % in a pass over its region only).
@@ -278,7 +278,7 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     SplineSurfaceFitResult s;
     for (int retry = 0; retry <= kCheckGridRetries; ++retry) {
       std::vector<PatchPoint> folds;
-      s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region, extra, folds);
+      s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region, extra, &folds);
       r.solves += s.solves, r.repair_rounds += s.repair_rounds, r.work += s.work;
       r.passes.push_back({region.center, s.region_max_before, s.region_max_after, s.max_after, s.rms_after,
                           s.free_control_points, s.solves, s.seconds, s.improved, s.rejected, static_cast<int>(extra.size())});
