@@ -318,7 +318,7 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
                                                                 cmd.refine_above);
     if (sf.free_control_points > 0) {
       std::cerr << "[fit         ] surface: "
-                << (sf.improved ? (sf.fallback ? "kept the state with the smallest max" : "kept")
+                << (sf.improved ? (sf.kept_state == "latest" ? "kept" : "kept the state with the " + sf.kept_state)
                                 : "not kept (" + sf.rejected + ")")
                 << ": boundary max " << sf.max_before << " -> " << sf.max_after << ", rms " << sf.rms_before << " -> "
                 << sf.rms_after << " of the diagonal, " << sf.free_control_points << " free control points, " << sf.samples
@@ -326,17 +326,17 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       nlohmann::json passes = nlohmann::json::array();
       for (const RegionalPass& p : sf.passes) {
         std::cerr << "[fit         ] regional pass at (" << p.center.x() << ", " << p.center.y() << ", " << p.center.z() << "): "
-                  << (p.kept ? "kept" : "not kept (" + p.rejected + ")") << ": max in the region " << p.region_max_before << " -> "
+                  << (!p.kept.empty() ? "kept (" + p.kept + ")" : "not kept (" + p.rejected + ")") << ": max in the region " << p.region_max_before << " -> "
                   << p.region_max_after << ", boundary max " << p.max_after << ", rms " << p.rms_after << ", "
                   << p.free_control_points << " free control points, " << p.extra_points << " points between the nodes in the check grid, "
                   << p.solves << " solves, " << p.seconds << " s\n";
-        passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", p.kept}, {"rejected", p.rejected},
+        passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", !p.kept.empty()}, {"kept_state", p.kept}, {"rejected", p.rejected},
                           {"region_max_error_rel_before", p.region_max_before}, {"region_max_error_rel_tried", p.region_max_after},
                           {"boundary_max_error_rel_tried", p.max_after}, {"boundary_rms_error_rel_tried", p.rms_after},
                           {"free_control_points", p.free_control_points}, {"extra_check_points", p.extra_points},
                           {"solves", p.solves}, {"seconds", p.seconds}});
       }
-      surface_fit = {{"kept", sf.improved}, {"fallback", sf.fallback}, {"regional_passes", passes},
+      surface_fit = {{"kept", sf.improved}, {"kept_state", sf.kept_state}, {"regional_passes", passes},
                      {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
                      {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
                      {"volume_error_rel_before", volume_error_before}, {"min_scaled_jacobian_before", min_scaled_before},

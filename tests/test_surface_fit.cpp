@@ -109,8 +109,8 @@ TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
   int kept = 0;
   const RegionalPass* last_kept = nullptr;
   for (const RegionalPass& p : b.passes) {
-    EXPECT_EQ(p.rejected.empty(), p.kept);
-    if (!p.kept) continue;
+    EXPECT_EQ(p.rejected.empty(), !p.kept.empty());
+    if (p.kept.empty()) continue;
     ++kept, last_kept = &p;
     EXPECT_LT(p.region_max_after, p.region_max_before);
   }

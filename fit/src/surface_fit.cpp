@@ -29,9 +29,12 @@ constexpr double kSurfaceWeight = 10;
 constexpr int kSamplesPerElement = 4;
 // The regional passes: at most kMaxRegions, each over the boundary within kRegionRadius of the
 // diagonal of the worst point.
-constexpr int kMaxRegions = 8;
+constexpr int kMaxRegions = 16;
 constexpr double kRegionRadius = 0.075;
 constexpr int kCheckGridRetries = 2;
+// A regional pass's node grid: kRegionNodeRefinement times spline_quality's intervals per element
+// (3p - 1): see fit_boundary_to_surface.
+constexpr int kRegionNodeRefinement = 2;
 
 // A ball of space (V's units): a regional pass frees only the boundary samples in it.
 struct Region {
@@ -50,7 +53,8 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
                                     std::vector<PatchPoint>* between_nodes) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  UntangleSetup setup = untangle_setup(fit, ball, 0, 0, extra);
+  const int node_intervals = region ? kRegionNodeRefinement * (3 * fit.patches[0].bases[0].degree() - 1) : 0;
+  UntangleSetup setup = untangle_setup(fit, ball, 0, node_intervals, extra);
   const std::vector<PatchPoints>& points = setup.points;
   std::vector<double>& x = setup.x;
   SplineSurfaceFitResult r;
@@ -213,7 +217,8 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
   // The latest valid state, else the fallback: written back if its boundary max falls, its rms does
   // not rise and spline_quality finds det J > 0 everywhere (after untangle_between_nodes where
   // its certificate finds folds between the check points).
-  for (const std::vector<double>* state : {&valid, &best}) {
+  const std::vector<std::pair<const std::vector<double>*, const char*>> states{{&valid, "latest"}, {&best, "smallest max"}};
+  for (const auto& [state, name] : states) {
     if (state->empty()) continue;
     Multipatch candidate = with_unknowns(fit, points, *state);
     SplineQuality q = spline_quality(candidate, ball, reference_volume);
@@ -245,11 +250,11 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
       fit = std::move(candidate);
       quality = std::move(q);
       r.improved = true;
-      r.fallback = state == &best;
+      r.kept_state = name;
       r.rejected.clear();
       break;
     }
-    r.rejected += (r.rejected.empty() ? "" : "; ") + std::string(state == &best ? "smallest max: " : "latest: ") + why;
+    r.rejected += (r.rejected.empty() ? "" : "; ") + std::string(name) + ": " + why;
   }
   r.seconds = seconds();
   return r;
@@ -281,7 +286,7 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
       s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region, extra, &folds);
       r.solves += s.solves, r.repair_rounds += s.repair_rounds, r.work += s.work;
       r.passes.push_back({region.center, s.region_max_before, s.region_max_after, s.max_after, s.rms_after,
-                          s.free_control_points, s.solves, s.seconds, s.improved, s.rejected, static_cast<int>(extra.size())});
+                          s.free_control_points, s.solves, s.seconds, s.kept_state, s.rejected, static_cast<int>(extra.size())});
       if (s.improved || folds.empty()) break;
       extra.insert(extra.end(), folds.begin(), folds.end());
     }

@@ -24,14 +24,14 @@ struct RegionalPass {
   double max_after = 0, rms_after = 0;  // the whole boundary's, of the state written back, else the last tried
   int free_control_points = 0, solves = 0;
   double seconds = 0;
-  bool kept = false;
+  std::string kept;      // the state written back (see fit_boundary_to_surface), else empty
   std::string rejected;  // why no state was written back, else empty
   int extra_points = 0;  // points between the check points an earlier try at this region folded, in its check grid
 };
 
 struct SplineSurfaceFitResult {
   bool improved = false;
-  bool fallback = false;  // the state written back is not the latest but the one with the smallest max
+  std::string kept_state;  // the state written back: "latest", "smallest max", "half the latest step", ...; else empty
   double max_before = 0, max_after = 0, rms_before = 0, rms_after = 0;  // spline_boundary_error's, relative (after: of the state written back, else the last tried)
   int free_control_points = 0;
   long samples = 0;        // boundary samples in the energy
@@ -40,7 +40,7 @@ struct SplineSurfaceFitResult {
   int regions = 0;  // regional passes kept
   std::vector<RegionalPass> passes;  // every regional pass tried, in order
   double region_max_before = 0, region_max_after = 0;  // a single regional pass's (see RegionalPass)
-  std::string rejected;  // why no state was written back (the latest's reason, then the fallback's), else empty
+  std::string rejected;  // why no state was written back (each state's reason, in the order tried), else empty
   int repair_rounds = 0;  // untangle_between_nodes rounds on the states tried
   long work = 0;
   double seconds = 0;
@@ -71,15 +71,17 @@ struct SplineSurfaceFitResult {
 // max (a pull onto the surface can lower the rms and raise the max: david_head_L's latest state
 // halves the rms and raises the max 1.21 % -> 1.40 %); quality is then its. A folded fit, or one whose boundary is within `above`
 // everywhere, is left untouched.
-// Then, while the boundary max is above regions_above (relative; 0: never), at most 8 regional
+// Then, while the boundary max is above regions_above (relative; 0: never), at most 16 regional
 // passes: the same over the samples within 7.5 % of the diagonal of the worst boundary point
-// only, each kept if the max over its samples in the energy falls and the whole boundary's max
-// and rms do not rise (else they end). Where a regional pass is not kept and the certificate
-// found det J <= 0 between the check points of a state it tried, it runs again with those points
-// (its negative_points) in the check grid, at most twice, so the barrier holds there too (the
-// elephant's second spot: 3.14 -> 1.43 % in its region, rejected for 4 negative elements; kept
-// at 2.22 % on the second retry, and the passes after it took the max to 2.21 %). Each
-// pass has work_limit; each try is in `passes`, with the reason it was not kept.
+// only, with a node grid of twice spline_quality's intervals per element, each kept if the max
+// over its samples in the energy falls and the whole boundary's max and rms do not rise (else
+// they end). At spline_quality's node grid the elephant's spots folded between the nodes under
+// the pull (its certificate proved 1-9 elements negative in each try); at twice that the spot
+// three such tries failed at was kept at once (its region 2.21 -> 1.39 %). Where a regional pass
+// is still not kept and the certificate found det J <= 0 between the check points of a state it
+// tried, it runs again with those points (its negative_points) in the check grid, at most twice,
+// so the barrier holds there too. Each pass has work_limit; each try is in `passes`, with the
+// reason it was not kept.
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
                                                double above, double regions_above = 0, long work_limit = kSurfaceWork);
