@@ -67,6 +67,7 @@ TEST(SurfaceFit, PullsABumpBackOntoTheSurface) {
   const SplineSurfaceFitResult r = fit_boundary_to_surface(fit, ball, V, F, kBallVolume, quality, 0.002);
   ASSERT_GT(r.max_before, 0.015);  // of the diagonal 2 (measured: 0.020)
   EXPECT_TRUE(r.improved);
+  EXPECT_TRUE(r.kept_state == "latest" || r.kept_state == "smallest max") << r.kept_state;
   EXPECT_LT(r.max_after, r.max_before / 5);
   EXPECT_LT(r.rms_after, r.rms_before / 5);
   EXPECT_DOUBLE_EQ(r.max_after, spline_boundary_error(fit, V, F).max_rel);
@@ -130,6 +131,7 @@ TEST(SurfaceFit, LeavesASplineOnTheSurfaceAndAFoldedOneUntouched) {
   const SplineSurfaceFitResult r = fit_boundary_to_surface(exact, ball, V, F, kBallVolume, exact_quality, 0.002);
   EXPECT_LT(r.max_before, 0.002);
   EXPECT_FALSE(r.improved);
+  EXPECT_TRUE(r.kept_state.empty());
   EXPECT_EQ(r.free_control_points, 0);
   expect_same_controls(exact, ball);
 

@@ -31,7 +31,7 @@ struct RegionalPass {
 
 struct SplineSurfaceFitResult {
   bool improved = false;
-  std::string kept_state;  // the state written back: "latest", "smallest max", "half the latest step", ...; else empty
+  std::string kept_state;  // the state written back: "latest" or "smallest max" (the fallback); else empty
   double max_before = 0, max_after = 0, rms_before = 0, rms_after = 0;  // spline_boundary_error's, relative (after: of the state written back, else the last tried)
   int free_control_points = 0;
   long samples = 0;        // boundary samples in the energy
