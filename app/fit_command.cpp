@@ -326,11 +326,11 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
       nlohmann::json passes = nlohmann::json::array();
       for (const RegionalPass& p : sf.passes) {
         std::cerr << "[fit         ] regional pass at (" << p.center.x() << ", " << p.center.y() << ", " << p.center.z() << "): "
-                  << (!p.kept.empty() ? "kept (" + p.kept + ")" : "not kept (" + p.rejected + ")") << ": max in the region " << p.region_max_before << " -> "
+                  << (!p.kept_state.empty() ? "kept (" + p.kept_state + ")" : "not kept (" + p.rejected + ")") << ": max in the region " << p.region_max_before << " -> "
                   << p.region_max_after << ", boundary max " << p.max_after << ", rms " << p.rms_after << ", "
                   << p.free_control_points << " free control points, " << p.extra_points << " points between the nodes in the check grid, "
                   << p.solves << " solves, " << p.seconds << " s\n";
-        passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", !p.kept.empty()}, {"kept_state", p.kept}, {"rejected", p.rejected},
+        passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", !p.kept_state.empty()}, {"kept_state", p.kept_state}, {"rejected", p.rejected},
                           {"region_max_error_rel_before", p.region_max_before}, {"region_max_error_rel_tried", p.region_max_after},
                           {"boundary_max_error_rel_tried", p.max_after}, {"boundary_rms_error_rel_tried", p.rms_after},
                           {"free_control_points", p.free_control_points}, {"extra_check_points", p.extra_points},

@@ -110,8 +110,8 @@ TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
   int kept = 0;
   const RegionalPass* last_kept = nullptr;
   for (const RegionalPass& p : b.passes) {
-    EXPECT_EQ(p.rejected.empty(), !p.kept.empty());
-    if (p.kept.empty()) continue;
+    EXPECT_EQ(p.rejected.empty(), !p.kept_state.empty());
+    if (p.kept_state.empty()) continue;
     ++kept, last_kept = &p;
     EXPECT_LT(p.region_max_after, p.region_max_before);
   }

@@ -24,7 +24,7 @@ struct RegionalPass {
   double max_after = 0, rms_after = 0;  // the whole boundary's, of the state written back, else the last tried
   int free_control_points = 0, solves = 0;
   double seconds = 0;
-  std::string kept;      // the state written back (see fit_boundary_to_surface), else empty
+  std::string kept_state;  // the state written back (see SplineSurfaceFitResult), else empty
   std::string rejected;  // why no state was written back, else empty
   int extra_points = 0;  // points between the check points an earlier try at this region folded, in its check grid
 };
