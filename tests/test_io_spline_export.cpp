@@ -19,6 +19,7 @@
 #include "ballmap/io/vdb_writer.h"
 #include "../io/src/base64.h"
 #include "../io/src/xml_scan.h"
+#include "mfem_test_splines.h"
 
 using namespace ballmap;
 
@@ -120,16 +121,42 @@ TEST(MfemNurbs, CubedSphereRoundTripAndTopology) {
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
+// Knot lines that are not symmetric on any axis, and shells that run against the knot vectors they
+// share: every edge is listed from its lower vertex to its higher, the file reads back as the same
+// spline, and the same file under another vertex numbering (rows high to low), which MFEM reads
+// with a patch's knots reversed, is refused.
+TEST(MfemNurbs, SkewedKnotsEdgesRunLowToHighAndMisnumberedFileIsRefused) {
+  for (const Multipatch& mp : {cubed_sphere_ball(2, testing_splines::skewed_knots()), testing_splines::seven_skewed_reversed(3)}) {
+    const std::string path = temp_path("skewed.mesh");
+    write_mfem_nurbs(path, mp);
+    const std::string text = read_text(path);
+    std::istringstream edges(text.substr(text.find("\nedges\n") + 7));
+    int n = 0, kv = 0, a = 0, b = 0;
+    edges >> n;
+    EXPECT_EQ(n, 32);
+    for (int e = 0; e < n; ++e) {
+      edges >> kv >> a >> b;
+      EXPECT_LT(a, b) << "edge " << e;
+    }
+    expect_same_spline(mp, read_mfem_nurbs(path));
+    expect_fault([](const std::string& p) { read_mfem_nurbs(p); }, "renumbered.mesh",
+                 testing_splines::swap_vertex_labels(text, 0, 1), "MFEM evaluates it with the knot vector of patch");
+    std::filesystem::remove(path);
+  }
+}
+
 TEST(MfemNurbs, SinglePatchMatchesMfemCubeLayout) {
   const Multipatch mp = single_patch_ball(2, 3);
   const std::string path = temp_path("single.mesh");
   write_mfem_nurbs(path, mp);
   const std::string text = read_text(path);
-  // mfem's data/cube-nurbs.mesh: the element, its 6 outward faces and the 12 edges in hex order.
-  EXPECT_NE(text.find("elements\n1\n1 5 0 1 2 3 4 5 6 7\n"), std::string::npos);
-  EXPECT_NE(text.find("boundary\n6\n1 3 3 0 4 7\n2 3 1 2 6 5\n3 3 0 1 5 4\n4 3 2 3 7 6\n5 3 3 2 1 0\n6 3 4 5 6 7\n"),
+  // mfem's data/cube-nurbs.mesh with the vertices numbered so that every edge runs from its lower
+  // vertex to its higher (0 1 3 2 4 5 7 6): the element, its 6 outward faces from their lowest
+  // vertex, the 12 edges in hex order.
+  EXPECT_NE(text.find("elements\n1\n1 5 0 1 3 2 4 5 7 6\n"), std::string::npos);
+  EXPECT_NE(text.find("boundary\n6\n1 3 0 4 6 2\n2 3 1 3 7 5\n3 3 0 1 5 4\n4 3 2 6 7 3\n5 3 0 2 3 1\n6 3 4 5 7 6\n"),
             std::string::npos);
-  EXPECT_NE(text.find("edges\n12\n0 0 1\n1 1 2\n0 3 2\n1 0 3\n0 4 5\n1 5 6\n0 7 6\n1 4 7\n2 0 4\n2 1 5\n2 2 6\n2 3 7\n"),
+  EXPECT_NE(text.find("edges\n12\n0 0 1\n1 1 3\n0 2 3\n1 0 2\n0 4 5\n1 5 7\n0 6 7\n1 4 6\n2 0 4\n2 1 5\n2 3 7\n2 2 6\n"),
             std::string::npos);
   EXPECT_NE(text.find("knotvectors\n3\n2 5 0 0 0 0.33333333333333331 0.66666666666666663 1 1 1\n"), std::string::npos);
   EXPECT_NE(text.find("controlpoints_cartesian\n"), std::string::npos);
@@ -144,11 +171,11 @@ TEST(MfemNurbs, SinglePatchMatchesMfemCubeLayout) {
   expect_fault(read, "header.mesh", replaced(text, "v1.0", "v2.0"), "not 'MFEM NURBS mesh v1.0'");
   expect_fault(read, "dim.mesh", replaced(text, "dimension\n3", "dimension\n2"), "dimension is not 3");
   expect_fault(read, "geom.mesh", replaced(text, "1 5 0 1", "1 4 0 1"), "not a hexahedron");
-  expect_fault(read, "vertex.mesh", replaced(text, "1 5 0 1 2 3 4 5 6 7", "1 5 0 1 2 3 4 5 6 8"), "outside 0..7");
-  expect_fault(read, "edgekv.mesh", replaced(text, "0 3 2\n", "1 3 2\n"), "different knot vectors");
-  expect_fault(read, "edgedir.mesh", replaced(text, "0 3 2\n", "0 2 3\n"), "different knot vectors");
+  expect_fault(read, "vertex.mesh", replaced(text, "1 5 0 1 3 2 4 5 7 6", "1 5 0 1 3 2 4 5 7 8"), "outside 0..7");
+  expect_fault(read, "edgekv.mesh", replaced(text, "0 2 3\n", "1 2 3\n"), "different knot vectors");
+  expect_fault(read, "edgedir.mesh", replaced(text, "0 2 3\n", "0 3 2\n"), "different knot vectors");
   expect_fault(read, "edgemissing.mesh", replaced(text, "edges\n12\n0 0 1\n", "edges\n11\n"), "no entry for edge 0-1");
-  expect_fault(read, "boundary.mesh", replaced(text, "boundary\n6\n1 3 3 0 4 7\n", "boundary\n5\n"), "in no interface");
+  expect_fault(read, "boundary.mesh", replaced(text, "boundary\n6\n1 3 0 4 6 2\n", "boundary\n5\n"), "in no interface");
   expect_fault(read, "knots.mesh", replaced(text, "2 5 0 0 0 0.33333333333333331", "2 5 0 0 0.5 0.33333333333333331"),
                "knot vector 0");
   std::string weighted = text;

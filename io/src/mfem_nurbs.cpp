@@ -4,15 +4,20 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <deque>
+#include <functional>
+#include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include "ballmap/core/error.h"
+#include "ballmap/core/union_find.h"
 #include "ballmap/io/atomic_write.h"
 #include "ballmap/io/text_reader.h"
 
@@ -58,27 +63,18 @@ std::string number(double x) {
   return buf;
 }
 
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[i] != i) i = parent[i] = parent[parent[i]];
-  return i;
-}
-
 // The global vertex of each patch corner: corners glued by the interfaces share one.
 std::vector<std::array<int, 8>> patch_vertices(const Multipatch& mp, int* num_vertices) {
   const int np = static_cast<int>(mp.patches.size());
-  std::vector<int> parent(8 * np);
-  for (int i = 0; i < 8 * np; ++i) parent[i] = i;
+  UnionFind sets(8 * np);
   for (const Interface& f : mp.interfaces)
-    for (const Corner& c : side_corners(f.first.side)) {
-      const int a = find_root(parent, 8 * f.first.patch + corner_index(c));
-      const int b = find_root(parent, 8 * f.second.patch + corner_index(glued_corner(f, c)));
-      parent[std::max(a, b)] = std::min(a, b);
-    }
+    for (const Corner& c : side_corners(f.first.side))
+      sets.unite(8 * f.first.patch + corner_index(c), 8 * f.second.patch + corner_index(glued_corner(f, c)));
   std::vector<int> id(8 * np, -1);
   std::vector<std::array<int, 8>> out(np);
   *num_vertices = 0;
   for (int i = 0; i < 8 * np; ++i) {
-    int& r = id[find_root(parent, i)];
+    int& r = id[sets.find(i)];
     if (r < 0) r = (*num_vertices)++;
     out[i / 8][i % 8] = r;
   }
@@ -161,6 +157,70 @@ EdgeTable edge_table(const Multipatch& mp, const std::vector<std::array<int, 8>>
   return t;
 }
 
+// A numbering of the vertices in which every edge runs from its lower to its higher number, if
+// there is one: Kahn's topological sort (the lowest old number first, for a deterministic file).
+std::optional<std::vector<int>> ascending_numbers(int num_vertices, const std::vector<std::pair<int, int>>& edges) {
+  std::vector<std::vector<int>> out(num_vertices);
+  std::vector<int> in_degree(num_vertices, 0);
+  for (const auto& [a, b] : edges) {
+    out[a].push_back(b);
+    ++in_degree[b];
+  }
+  std::set<int> ready;
+  for (int v = 0; v < num_vertices; ++v)
+    if (in_degree[v] == 0) ready.insert(v);
+  std::vector<int> number(num_vertices, -1);
+  int next = 0;
+  while (!ready.empty()) {
+    const int v = *ready.begin();
+    ready.erase(ready.begin());
+    number[v] = next++;
+    for (int w : out[v])
+      if (--in_degree[w] == 0) ready.insert(w);
+  }
+  if (next < num_vertices) return std::nullopt;  // a cycle
+  return number;
+}
+
+// Renumbers the vertices so that every listed edge runs from its lower to its higher number,
+// reversing whole knot-vector classes (each class is consistent in either direction) as needed:
+// the classes are oriented one after the other, backtracking when the edges so far form a cycle.
+// MFEM needs this. Mesh::LoadPatchTopo (mesh/mesh.cpp) keeps each `edges` row in the order written,
+// though Mesh::GetEdgeVertices documents the rows as sorted, and NURBSExtension::CheckKVDirection
+// (mesh/nurbs.cpp), which tells whether a patch runs with or against a knot vector, reads a row
+// written high to low as reversed. NURBSExtension::Load and CreateComprehensiveKV give every patch
+// its class's knot vector, taken from the first patch of the class, flipped by that reading: with
+// rows high to low a patch may be evaluated on its own knots reversed, a different spline unless
+// they are symmetric. With every row low to high that reading agrees with the orientation
+// LoadPatchTopo gives the row (KnotVec, CheckPatches), which is the direction written.
+void number_edges_ascending(EdgeTable& t, std::vector<std::array<int, 8>>& V, int num_vertices) {
+  std::vector<std::vector<int>> members(t.num_knot_vectors);
+  for (size_t e = 0; e < t.ends.size(); ++e) members[t.knot_vector[e]].push_back(static_cast<int>(e));
+  std::vector<std::pair<int, int>> directed;
+  const std::function<bool(int)> orient = [&](int kv) {
+    if (kv == t.num_knot_vectors) return true;
+    for (const bool reverse : {false, true}) {
+      for (int e : members[kv]) directed.push_back(reverse ? std::pair(t.ends[e].second, t.ends[e].first) : t.ends[e]);
+      if (ascending_numbers(num_vertices, directed) && orient(kv + 1)) {
+        if (reverse)
+          for (int e : members[kv]) std::swap(t.ends[e].first, t.ends[e].second);
+        return true;
+      }
+      directed.resize(directed.size() - members[kv].size());
+    }
+    return false;
+  };
+  if (!orient(0))
+    throw std::invalid_argument("MFEM export: no vertex numbering lets every edge run from its lower to its higher vertex");
+  const std::vector<int> number = *ascending_numbers(num_vertices, t.ends);
+  for (auto& corners : V)
+    for (int& v : corners) v = number[v];
+  for (auto& [a, b] : t.ends) {
+    a = number[a];
+    b = number[b];
+  }
+}
+
 void write_knot_vector(std::ostream& out, const BSplineBasis& b) {
   out << b.degree() << " " << b.count();
   for (double t : b.knots()) out << " " << number(t);
@@ -171,8 +231,9 @@ void write_knot_vector(std::ostream& out, const BSplineBasis& b) {
 
 void write_mfem_nurbs(const std::string& path, const Multipatch& mp) {
   int num_vertices = 0;
-  const std::vector<std::array<int, 8>> V = patch_vertices(mp, &num_vertices);
-  const EdgeTable edges = edge_table(mp, V);
+  std::vector<std::array<int, 8>> V = patch_vertices(mp, &num_vertices);
+  EdgeTable edges = edge_table(mp, V);
+  number_edges_ascending(edges, V, num_vertices);
   write_atomically(path, [&](std::ostream& out) {
     out << "MFEM NURBS mesh v1.0\n\n# written by ballmap: " << mp.patches.size()
         << " B-spline patches (weights 1)\n\ndimension\n3\n\nelements\n" << mp.patches.size() << "\n";
@@ -183,8 +244,14 @@ void write_mfem_nurbs(const std::string& path, const Multipatch& mp) {
     }
     out << "\nboundary\n" << mp.boundary.size() << "\n";
     for (size_t b = 0; b < mp.boundary.size(); ++b) {
+      // Outward, from its lowest vertex: its first two edges then run with their knot vectors, as
+      // NURBSExtension::CheckBdrPatches (mesh/nurbs.cpp) wants, since GetBdrPatchKnotVectors gives
+      // a boundary element the knot vectors of its edges unflipped.
+      std::array<int, 4> quad;
+      for (int i = 0; i < 4; ++i) quad[i] = V[mp.boundary[b].patch][kSideFaces[static_cast<int>(mp.boundary[b].side) - 1][i]];
+      std::rotate(quad.begin(), std::min_element(quad.begin(), quad.end()), quad.end());
       out << b + 1 << " " << kSquare;
-      for (int c : kSideFaces[static_cast<int>(mp.boundary[b].side) - 1]) out << " " << V[mp.boundary[b].patch][c];
+      for (int v : quad) out << " " << v;
       out << "\n";
     }
     out << "\nedges\n" << edges.ends.size() << "\n";
@@ -223,6 +290,7 @@ class MfemReader {
   TensorVolume patch(int p);
   Interface glue(const PatchSide& a, const PatchSide& b) const;
   void check_edges(int num_vertices);
+  void check_knots(const Multipatch& mp) const;
 
   TextReader in_;
   std::vector<std::array<int, 8>> V_;
@@ -328,6 +396,35 @@ void MfemReader::check_edges(int num_vertices) {
   if (used != edges_.size()) fail("edges: " + std::to_string(edges_.size() - used) + " entries are no element edge");
 }
 
+// The knot vectors MFEM evaluates a patch with are those of its class, taken from the first patch
+// of the class and flipped per patch by NURBSExtension::CheckKVDirection (mesh/nurbs.cpp; see
+// NURBSExtension::Load and CreateComprehensiveKV): with the rows of `edges` kept as written, that
+// reads patch p as running with its knot vector along direction d iff vertex 0 of p has the lower
+// number of the edge from it along d. The file describes the spline it lists only if those are the
+// patch's own knot vectors (to MFEM's knot tolerance, KnotVector::Difference).
+void MfemReader::check_knots(const Multipatch& mp) const {
+  constexpr int kAlong[3] = {1, 3, 4};  // the corner next to corner 0 along u, v, w
+  std::map<int, std::pair<int, int>> first;  // knot-vector class -> (patch, direction)
+  std::map<std::pair<int, int>, int> listed;
+  for (const auto& [kv, a, b] : edges_) listed.emplace(std::minmax(a, b), kv);
+  const auto rising = [&](int p, int d) { return V_[p][0] < V_[p][kAlong[d]]; };
+  for (size_t p = 0; p < V_.size(); ++p)
+    for (int d = 0; d < 3; ++d) {
+      const int kv = listed.at(std::minmax(V_[p][0], V_[p][kAlong[d]]));
+      const auto [q, dq] = first.emplace(kv, std::pair(static_cast<int>(p), d)).first->second;
+      const BSplineBasis& from = mp.patches[q].bases[dq];
+      const std::vector<double> mfem = rising(q, dq) == rising(static_cast<int>(p), d) ? from.knots() : reversed_knots(from);
+      const std::vector<double>& own = mp.patches[p].bases[d].knots();
+      const double tol = 2 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(from.lo()) + std::abs(from.hi()));
+      const bool same = mfem.size() == own.size() &&
+                        std::equal(own.begin(), own.end(), mfem.begin(), [&](double x, double y) { return std::abs(x - y) <= tol; });
+      if (!same)
+        fail("patch " + std::to_string(p) + " direction " + std::to_string(d) + ": MFEM evaluates it with the knot vector of patch " +
+             std::to_string(q) + " direction " + std::to_string(dq) + (mfem == from.knots() ? "" : " reversed") +
+             " (the orientation it takes from the vertex numbers of their edges), not with its own");
+    }
+}
+
 Multipatch MfemReader::read() {
   std::string header(in_.rest_of_line());
   while (!header.empty() && std::isspace(static_cast<unsigned char>(header.back()))) header.pop_back();
@@ -370,6 +467,7 @@ Multipatch MfemReader::read() {
     if (std::adjacent_find(s.begin(), s.end()) != s.end()) fail("element " + std::to_string(p) + " repeats a vertex");
   }
   check_edges(num_vertices);
+  check_knots(mp);
   std::map<std::array<int, 4>, std::vector<PatchSide>> faces;
   for (size_t p = 0; p < V_.size(); ++p)
     for (int s = 1; s <= 6; ++s) {
