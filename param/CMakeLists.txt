@@ -11,6 +11,7 @@ add_library(ballmap_param STATIC
   src/mobius_centering.cpp
   src/sphere_map_conformal.cpp
   src/sphere_map_diffusion.cpp
+  src/sphere_map_progressive.cpp
   # volumetric harmonic map
   src/harmonic_map.cpp
   # semi-discrete OMT (power_diagram.cpp is the one CGAL-heavy unit)

@@ -107,6 +107,22 @@ Vector3d centre_of_mass(const SurfaceMesh& s, const RowMatrixX3d& X) {
   return c / total;
 }
 
+// Per triangle, its share of the sphere's area (flat image triangle) over its share of the surface's.
+Eigen::VectorXd area_ratios(const SurfaceMesh& s, const RowMatrixX3d& X) {
+  const RowMatrixX3d V = positions(s);
+  Eigen::VectorXd source(s.n_faces()), image(s.n_faces());
+  for (const auto f : s.faces()) {
+    std::vector<int> c;
+    for (const auto v : s.fv_range(f)) c.push_back(v.idx());
+    auto area = [&](const RowMatrixX3d& P) {
+      return 0.5 * Vector3d(P.row(c[1]) - P.row(c[0])).cross(Vector3d(P.row(c[2]) - P.row(c[0]))).norm();
+    };
+    source[f.idx()] = area(V);
+    image[f.idx()] = area(X);
+  }
+  return (image / image.sum()).cwiseQuotient(source / source.sum());
+}
+
 // The rotation R minimizing Σ |R x_u - y_u|² (Kabsch), applied to X.
 RowMatrixX3d rotated_onto(const RowMatrixX3d& X, const RowMatrixX3d& Y) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(X.transpose() * Y, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -141,12 +157,12 @@ TEST(SphereMap, ConformalMapOfBallIsItsRadialProjectionUpToRotation) {
 }
 
 TEST(SphereMap, ImagesAreUnitVectorsWithMassCentreAtOrigin) {
-  for (const SphereMethod method : {SphereMethod::Conformal, SphereMethod::Diffusion}) {
+  for (const SphereMethod method : {SphereMethod::Conformal, SphereMethod::Progressive, SphereMethod::Diffusion}) {
     const SurfaceMesh& surface = example_surface("peanut");
     const SphereMapResult r = map_with(surface, method);
     ASSERT_EQ(r.X.rows(), static_cast<int>(surface.n_vertices()));
     EXPECT_LT((r.X.rowwise().norm().array() - 1).abs().maxCoeff(), 1e-12) << r.method;
-    EXPECT_LT(centre_of_mass(surface, r.X).norm(), method == SphereMethod::Conformal ? 1e-10 : 1e-4) << r.method;
+    EXPECT_LT(centre_of_mass(surface, r.X).norm(), method == SphereMethod::Diffusion ? 1e-4 : 1e-10) << r.method;
   }
 }
 
@@ -156,6 +172,22 @@ TEST(SphereMap, ConformalFoldsNoTriangleOfTheExamples) {
     EXPECT_EQ(r.folded_triangles, 0) << name;
     EXPECT_EQ(r.method, "conformal");
   }
+}
+
+TEST(SphereMap, ProgressiveDoesNotSqueezeThinArms) {
+  // The starfish's arm tips: the conformal map shrinks their triangles exponentially in the arm's
+  // length over its radius, the progressive embedding keeps every triangle's share of S² within a
+  // bounded factor of its share of the surface.
+  const SurfaceMesh& surface = example_surface("starfish");
+  const SphereMapResult conformal = map_with(surface, SphereMethod::Conformal);
+  const SphereMapResult progressive = map_with(surface, SphereMethod::Progressive);
+  EXPECT_EQ(progressive.method, "progressive");
+  EXPECT_EQ(progressive.folded_triangles, 0);
+  const double conformal_min = area_ratios(surface, conformal.X).minCoeff();
+  const Eigen::VectorXd ratios = area_ratios(surface, progressive.X);
+  EXPECT_LT(conformal_min, 1e-5);
+  EXPECT_GT(ratios.minCoeff(), 1e-2);
+  EXPECT_LT(ratios.maxCoeff(), 1e2);
 }
 
 TEST(SphereMap, ReportedEnergyIsEquation2) {
@@ -194,7 +226,7 @@ TEST(SphereMap, DiffusionAndConformalAgreeUpToRotationAndAreHarmonic) {
 
 TEST(SphereMap, SameInputGivesBitwiseSameOutput) {
   const SurfaceMesh& surface = example_surface("starfish");
-  for (const SphereMethod method : {SphereMethod::Conformal, SphereMethod::Diffusion}) {
+  for (const SphereMethod method : {SphereMethod::Conformal, SphereMethod::Progressive, SphereMethod::Diffusion}) {
     SphereMapOptions options;
     options.method = method;
     options.max_iterations = 200;
@@ -226,7 +258,7 @@ TEST(SphereMap, RejectsSurfacesThatAreNotClosedGenusZero) {
   EXPECT_THROW(sphere_map(two), std::invalid_argument);
 }
 
-TEST(SphereMapSharedData, ConformalFoldsNoTriangleOfAnySmallModel) {
+TEST(SphereMapSharedData, FoldsNoTriangleOfAnySmallModel) {
   const std::filesystem::path dir = std::filesystem::path(BALLMAP_SHARED_DATA) / "tets";
   if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "shared data not found at " << dir;
   std::vector<std::filesystem::path> files;
@@ -238,9 +270,11 @@ TEST(SphereMapSharedData, ConformalFoldsNoTriangleOfAnySmallModel) {
     MeshFile file = read_mesh(path.string());
     check_mesh(file.mesh, path.string());
     const SurfaceMesh surface = boundary_of(file.mesh);
-    const SphereMapResult r = sphere_map(surface);
-    EXPECT_EQ(r.folded_triangles, 0) << path.filename();
-    EXPECT_LT((r.X.rowwise().norm().array() - 1).abs().maxCoeff(), 1e-12) << path.filename();
-    EXPECT_LT(centre_of_mass(surface, r.X).norm(), 1e-10) << path.filename();
+    for (const SphereMethod method : {SphereMethod::Conformal, SphereMethod::Progressive}) {
+      const SphereMapResult r = map_with(surface, method);
+      EXPECT_EQ(r.folded_triangles, 0) << path.filename() << " " << r.method;
+      EXPECT_LT((r.X.rowwise().norm().array() - 1).abs().maxCoeff(), 1e-12) << path.filename() << " " << r.method;
+      EXPECT_LT(centre_of_mass(surface, r.X).norm(), 1e-10) << path.filename() << " " << r.method;
+    }
   }
 }

@@ -47,6 +47,9 @@ SphereMapResult sphere_map(const SurfaceMesh& surface, const SphereMapOptions& o
     it = sphere::spherical_diffusion(op, sphere::gauss_map(op.V, op.F), step, options.energy_tolerance,
                                      options.max_iterations);
     result.method = "diffusion";
+  } else if (options.method == SphereMethod::Progressive) {
+    it.X = sphere::progressive_sphere_map(op);
+    result.method = "progressive";
   } else {
     it = conformal(op, step, options);
     result.method = "conformal";

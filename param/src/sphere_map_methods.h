@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The two sphere-map methods behind sphere_map(): the paper's diffusion (Alg. 1) and the linear
-// conformal map of the punctured sphere, with the fold-free polish they share.
+// The sphere-map methods behind sphere_map(): the paper's diffusion (Alg. 1), the linear conformal
+// map of the punctured sphere with the fold-free polish they share, and the progressive embedding.
 #pragma once
 
 #include <vector>
@@ -39,5 +39,20 @@ SphereIterate fold_free_polish(const SurfaceOperator& op, RowMatrixX3d X, double
 // turn and, if each folds, with a Tutte embedding of positive mean-value weights (Floater 2003);
 // returns the first fold-free map (else the one with the fewest folds). #V by 3 unit vectors.
 RowMatrixX3d punctured_conformal_map(const SurfaceOperator& op);
+
+// The progressive spherical embedding (Praun & Hoppe, "Spherical parametrization and remeshing",
+// ACM SIGGRAPH 2003): the surface is coarsened by half-edge collapses (shortest source edge first,
+// keeping the link condition) down to a tetrahedron, which is inscribed in S²; the collapses are
+// then undone in reverse order, each split vertex placed in its 1-ring without folding, relaxed
+// with its neighbours, and every vertex relaxed whenever the vertex count doubles. The relaxation
+// lowers the symmetric Dirichlet energy of the flat triangles on S² against the source triangles
+// (Smith & Schaefer, "Bijective parameterization with free boundaries", SIGGRAPH 2015; the source
+// scaled to area 4π), which is infinite on folded and flat triangles, so no step folds one and
+// no triangle's area falls towards zero: unlike a harmonic map, a protrusion of length L and
+// radius r is not squeezed by a factor like e^(-L/r). Ends with Möbius centering when it folds
+// nothing. Returns #V by 3 unit vectors, fold-free (up to rounding in the orientation tests).
+// Throws std::runtime_error if a vertex finds no fold-free position (not expected on a valid
+// genus-0 surface).
+RowMatrixX3d progressive_sphere_map(const SurfaceOperator& op);
 
 }  // namespace ballmap::sphere

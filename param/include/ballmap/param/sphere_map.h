@@ -14,6 +14,7 @@ namespace ballmap {
 enum class SphereMethod {
   Conformal,  // default: linear conformal map of the punctured sphere + polish (see sphere_map.cpp)
   Diffusion,  // Alg. 1 as written: Gauss map start, tangential Laplacian steps, mass-centre normalization
+  Progressive,  // Praun–Hoppe progressive embedding relaxed in the symmetric Dirichlet energy: no squeezed parts
 };
 
 struct SphereMapOptions {
