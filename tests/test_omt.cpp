@@ -263,6 +263,21 @@ TEST(Omt, SameBitsForOneAndTwoThreads) {
     EXPECT_EQ(one.history[k].max_rel_error, two.history[k].max_rel_error);
 }
 
+TEST(Omt, PointsCloserThanRoundingEndUnconvergedWithoutThrowing) {
+  // Distinct points a few ulps apart (as a harmonic map's squeezed tip gives them): their Voronoi
+  // cells are thinner than rounding, so the damped Newton cannot start. That is a result, not an error.
+  std::mt19937_64 rng(7);
+  RowMatrixX3d P = points_in_ball(200, 0.9, Vector3d::Zero(), rng);
+  for (int k = 1; k <= 3; ++k) P.row(k) = P.row(0) + Eigen::RowVector3d(k * 1e-16, 0, 0);
+  const OmtResult r = semi_discrete_omt(P, VectorXd::Ones(200));
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_GT(r.empty_cells, 0);
+  EXPECT_GT(r.max_rel_error, 0.5);
+  ASSERT_EQ(r.history.size(), 1u);
+  EXPECT_EQ(r.history[0].empty_cells, r.empty_cells);
+}
+
 TEST(Omt, RejectsBadInput) {
   RowMatrixX3d P(3, 3);
   P << 0, 0, 0, 0.5, 0, 0, 0, 0.5, 0;

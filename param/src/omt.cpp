@@ -285,15 +285,14 @@ VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorX
 }
 
 // The start h⁰ (see semi_discrete_omt): the given heights or Alg. 3's, and if a cell of those is
-// empty, the Voronoi diagram of the points pulled into the ball.
-void start(const RowMatrixX3d& P, const OmtOptions& options, Diagram& d, Work& work) {
+// empty, the Voronoi diagram of the points pulled into the ball. False if that one still has
+// empty cells (points closer than rounding), from which the damped Newton cannot start.
+bool start(const RowMatrixX3d& P, const OmtOptions& options, Diagram& d, Work& work) {
   evaluate(P, centred(options.initial_heights.size() ? options.initial_heights : voronoi_heights(P, 1)), 0, d, work);
-  if (d.empty == 0) return;
+  if (d.empty == 0) return true;
   const double t = 1 / std::max(1.0, P.rowwise().norm().maxCoeff());
   evaluate(P, centred(voronoi_heights(P, t)), 0, d, work);
-  if (d.empty > 0)
-    throw std::invalid_argument("semi_discrete_omt: " + std::to_string(d.empty) +
-                                " Voronoi cells have no volume (points closer than rounding)");
+  return d.empty == 0;
 }
 
 void copy_cells(const Diagram& d, VectorXd& volumes, RowMatrixX3d& centroids, RowMatrixX3d& sphere_centroids,
@@ -338,7 +337,7 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
   OmtResult result;
   Work work;
   Diagram current, trial;
-  start(P, options, current, work);
+  const bool startable = start(P, options, current, work);
 
   // Kitagawa–Mérigot–Thibert's damped Newton: every accepted iterate keeps all masses >= ε₀ and
   // shrinks the residual by the factor (1 - step/2) at least. KMT take the largest acceptable step
@@ -356,7 +355,7 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
   report(0);
   int last_exponent = 0;
   Diagram best;
-  while (r.max_rel > options.tolerance && result.iterations < options.max_iterations) {
+  while (startable && r.max_rel > options.tolerance && result.iterations < options.max_iterations) {
     const VectorXd delta = newton_direction(P, current, A, r.max_rel, work);
     Residual rt, rbest;
     int rejected = std::max(0, last_exponent - kGrowth) - 1;  // the largest exponent rejected so far

@@ -59,7 +59,9 @@ struct OmtResult {
 // The start h⁰ is options.initial_heights or Alg. 3's h_u = -|p_u|²/2. If some cell of it is empty
 // (points outside the ball whose Voronoi cells miss it, or a start that hides points), it becomes
 // h_u = -t |p_u|²/2 with t = 1 / max_u |p_u|: the Voronoi diagram of the points t p_u, all in the
-// closed ball, so that every cell holds a piece of the ball around its point.
+// closed ball, so that every cell holds a piece of the ball around its point. If that start still
+// has empty cells (points closer than rounding), no Newton step is taken: the result is the start,
+// converged = false, empty_cells > 0.
 // progress, if set, is called after every iteration. The output is the same, bit for bit, for any
 // number of threads. Throws std::invalid_argument on bad input (sizes, non-finite values,
 // non-positive masses, coincident points).
