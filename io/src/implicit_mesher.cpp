@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ballmap/io/implicit_mesher.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -31,7 +32,7 @@ void require_positive(double value, const char* name) {
 void validate(const ImplicitShape& shape, const ImplicitMeshingOptions& o) {
   if (!shape.f) throw std::invalid_argument("mesh_implicit: the shape has no function");
   require_positive(shape.bounding_radius, "bounding_radius");
-  require_positive(o.size, "size");
+  if (!o.size_field) require_positive(o.size, "size");
   if (!(o.facet_distance >= 0)) throw std::invalid_argument("mesh_implicit: facet_distance must not be negative");
   require_positive(o.facet_angle, "facet_angle");
   require_positive(o.radius_edge_ratio, "radius_edge_ratio");
@@ -46,9 +47,34 @@ Domain make_domain(const ImplicitShape& shape) {
   return Domain::create_implicit_mesh_domain(f, K::Sphere_3(c, r * r), params::relative_error_bound = 1e-6);
 }
 
-// Boundary triangles and tets both get the radius bound that makes `size` their mean edge length;
-// the surface stays within facet_distance (default a tenth of the size) of the implicit surface.
+// A Mesh_3 sizing field: `scale` times the options' size field at the point asked for.
+struct ScaledSizeField {
+  std::function<double(const Eigen::Vector3d&)> size;
+  double scale;
+  K::FT operator()(const K::Point_3& p, int, const Domain::Index&) const {
+    const double s = size(Eigen::Vector3d(p.x(), p.y(), p.z()));
+    if (!(s > 0) || !std::isfinite(s))
+      throw std::invalid_argument("mesh_implicit: size_field is not positive at (" + std::to_string(p.x()) + ", " +
+                                  std::to_string(p.y()) + ", " + std::to_string(p.z()) + ")");
+    return scale * s;
+  }
+};
+
+// Boundary triangles and tets both get the radius bound that makes `size` (or the size field) their
+// mean edge length; the surface stays within facet_distance (default a tenth of the size) of the
+// implicit surface.
 Criteria make_criteria(const ImplicitMeshingOptions& o) {
+  if (o.size_field) {
+    const ScaledSizeField radius_bound{o.size_field, 1 / detail::kMeanEdgePerRadiusBound};
+    const ScaledSizeField distance{o.size_field, 0.1};
+    if (o.facet_distance > 0)
+      return Criteria(params::facet_angle = o.facet_angle, params::facet_size = radius_bound,
+                      params::facet_distance = o.facet_distance,
+                      params::cell_radius_edge_ratio = o.radius_edge_ratio, params::cell_size = radius_bound);
+    return Criteria(params::facet_angle = o.facet_angle, params::facet_size = radius_bound,
+                    params::facet_distance = distance, params::cell_radius_edge_ratio = o.radius_edge_ratio,
+                    params::cell_size = radius_bound);
+  }
   const double radius_bound = o.size / detail::kMeanEdgePerRadiusBound;
   const double facet_distance = o.facet_distance > 0 ? o.facet_distance : o.size / 10;
   return Criteria(params::facet_angle = o.facet_angle, params::facet_size = radius_bound,

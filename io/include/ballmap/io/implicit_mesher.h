@@ -19,7 +19,11 @@ struct ImplicitShape {
 
 struct ImplicitMeshingOptions {
   double size = 0.1;            // target mean edge length, model units (sets Mesh_3's facet and cell size)
-  double facet_distance = 0;    // surface approximation bound; 0: size / 10
+  // Optional graded size: the target mean edge length at a point, model units, in place of `size`
+  // (which is then not used). It should vary slowly (by well under 1 per unit of distance) for
+  // well-shaped tets. Meshing throws std::invalid_argument where it is not positive and finite.
+  std::function<double(const Eigen::Vector3d&)> size_field;
+  double facet_distance = 0;    // surface approximation bound; 0: a tenth of the (local) size
   double facet_angle = 25;      // degrees, Mesh_3 facet angle bound
   double radius_edge_ratio = 3; // Mesh_3 cell shape bound
   bool optimize = true;         // run ODT, Lloyd-free; then perturb and exude slivers
