@@ -218,17 +218,38 @@ class ProgressiveEmbedding {
     return area;
   }
 
-  // Σ of face_energy over the alive triangles of v, with v at p.
-  double vertex_energy(int v, const Vector3d& p) const {
-    double e = 0;
+  // The alive triangles of v with their references, and the sum of their face_energy with v at p.
+  struct Star {
+    std::vector<std::array<Vector3d, 3>> corners;  // image positions, v's own unused
+    std::vector<int> slot;                         // v's corner in each triangle
+    std::vector<Reference> references;
+
+    double energy(const Vector3d& p) const {
+      double e = 0;
+      for (std::size_t k = 0; k < corners.size(); ++k) {
+        std::array<Vector3d, 3> x = corners[k];
+        x[slot[k]] = p;
+        e += face_energy(x[0], x[1], x[2], references[k]);
+        if (e == kInfinity) return e;
+      }
+      return e;
+    }
+  };
+
+  Star star(int v) const {
+    Star s;
     for (int f : h_.faces_of[v]) {
       std::array<Vector3d, 3> x;
-      for (int i = 0; i < 3; ++i) x[i] = h_.F(f, i) == v ? p : Vector3d(X_.row(h_.F(f, i)).transpose());
-      const Reference r = reference(V_.row(h_.F(f, 0)), V_.row(h_.F(f, 1)), V_.row(h_.F(f, 2)), target_area(f));
-      e += face_energy(x[0], x[1], x[2], r);
-      if (e == kInfinity) return e;
+      int slot = 0;
+      for (int i = 0; i < 3; ++i) {
+        x[i] = X_.row(h_.F(f, i)).transpose();
+        if (h_.F(f, i) == v) slot = i;
+      }
+      s.corners.push_back(x);
+      s.slot.push_back(slot);
+      s.references.push_back(reference(V_.row(h_.F(f, 0)), V_.row(h_.F(f, 1)), V_.row(h_.F(f, 2)), target_area(f)));
     }
-    return e;
+    return s;
   }
 
   // The shortest and the longest chord from v to a neighbour: the scales of v's moves.
@@ -294,10 +315,11 @@ class ProgressiveEmbedding {
   // fold-free.
   void place(const Collapse& c) {
     const int u = c.removed, v = c.kept;
+    const Star around = star(u);
     Vector3d best = Vector3d::Zero();
     double best_energy = kInfinity;
     auto consider = [&](const Vector3d& p) {
-      const double e = vertex_energy(u, p);
+      const double e = around.energy(p);
       if (e < best_energy) {
         best_energy = e;
         best = p;
@@ -341,14 +363,15 @@ class ProgressiveEmbedding {
   void relax(int v, int steps) {
     for (int s = 0; s < steps; ++s) {
       const Vector3d x = X_.row(v).transpose();
-      const double e0 = vertex_energy(v, x);
+      const Star around = star(v);
+      const double e0 = around.energy(x);
       const auto [shortest, longest] = reach(v);
       const Vector3d t1 = x.unitOrthogonal(), t2 = x.cross(t1);
       // Differences well inside the barrier: h shrinks until no sample folds.
       Eigen::Vector2d g;
       Eigen::Matrix2d H;
       for (double h = 1e-4 * shortest; h > 1e-14 * shortest; h /= 16) {
-        auto at = [&](double a, double b) { return vertex_energy(v, (x + a * h * t1 + b * h * t2).normalized()); };
+        auto at = [&](double a, double b) { return around.energy((x + a * h * t1 + b * h * t2).normalized()); };
         const double e10 = at(1, 0), e_10 = at(-1, 0), e01 = at(0, 1), e0_1 = at(0, -1);
         const double e11 = at(1, 1), e_1_1 = at(-1, -1), e1_1 = at(1, -1), e_11 = at(-1, 1);
         g = Eigen::Vector2d((e10 - e_10) / (2 * h), (e01 - e0_1) / (2 * h));
@@ -365,7 +388,7 @@ class ProgressiveEmbedding {
         delta = -g.normalized() * longest;
       }
       delta *= std::min(1.0, longest / delta.norm());
-      auto energy_at = [&](const Eigen::Vector2d& d) { return vertex_energy(v, (x + d[0] * t1 + d[1] * t2).normalized()); };
+      auto energy_at = [&](const Eigen::Vector2d& d) { return around.energy((x + d[0] * t1 + d[1] * t2).normalized()); };
       double e = energy_at(delta);
       for (int k = 0; k < 40 && !(e < e0); ++k) e = energy_at(delta /= 2);
       if (!(e < e0)) return;
