@@ -10,6 +10,8 @@
 
 namespace ballmap::app {
 
+void print_not_converged(const std::string& what) { std::cerr << "ballmap: did not converge: " << what << "\n"; }
+
 MeshFile load_checked_mesh(const std::string& path, const SurfaceMeshingOptions& surface) {
   MeshFile file = read_mesh(path, surface);
   const CheckResult check = check_mesh(file.mesh, path, CheckOptions{file.index_base});

@@ -10,8 +10,13 @@
 
 namespace ballmap::app {
 
-// Exit statuses, as documented in the README and --help.
-inline constexpr int kExitOk = 0, kExitInternal = 1, kExitBadInput = 2;
+// Exit statuses, as documented in the README and --help. kExitNotConverged: a valid input the
+// method could not handle (OMT not converged, inverted tets or folded triangles left after the
+// flip repair, a spline whose det J > 0 is not proved).
+inline constexpr int kExitOk = 0, kExitInternal = 1, kExitBadInput = 2, kExitNotConverged = 3;
+
+// The one line on stderr of a result that did not converge: "ballmap: did not converge: WHAT".
+void print_not_converged(const std::string& what);
 
 // Reads a mesh in any supported format, runs check_mesh() on it and carries its
 // point data through the repairs; once the mesh is accepted, prints the reader's notes
@@ -33,8 +38,13 @@ struct MapCommand {
   double tolerance = 1e-6;
   int max_iterations = 100;
   bool repair = true;  // run flipfix/ on the ball map
+  // Write the ball mesh (and the SVG, morph frames) even when the map did not converge.
+  bool keep_unconverged = false;
   SurfaceMeshingOptions surface;
 };
+// Returns kExitNotConverged, after writing the report (if asked) but no ball mesh unless
+// keep_unconverged, when OMT did not converge or the flip repair left inverted tets or folded
+// boundary triangles (with repair off, only OMT counts).
 int run_map(const MapCommand& cmd);
 
 // A ball mesh written by `map`: the file (ball positions, tets, point data), its point array
@@ -49,8 +59,9 @@ struct BallMeshFile {
 BallMeshFile load_ball_mesh(const std::string& in);
 
 // `ballmap repair BALL.vtu -o OUT.vtu`: flip repair of a ball mesh written by `map`
-// (its point array "source" gives the reference tets).
-int run_repair(const std::string& in, const std::string& out);
+// (its point array "source" gives the reference tets). Returns kExitNotConverged, writing OUT
+// only if keep_unconverged, when inverted tets or folded boundary triangles are left.
+int run_repair(const std::string& in, const std::string& out, bool keep_unconverged);
 
 // `ballmap fit BALL.vtu -o SPLINE.xml`: the B-spline volume of the inverse map (fit/), its
 // quality and accuracy, written as G+Smo XML and optionally MFEM, ParaView and JSON.
@@ -69,13 +80,19 @@ struct FitCommand {
   double surface_above = 0.005;
   std::string knot_lines;  // a fit report whose fit.knot_lines to use instead (no refinement)
   int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report
+  // Write the spline files even when det J > 0 is not proved on every element (no iga-check then).
+  bool keep_unconverged = false;
 };
+// Returns kExitNotConverged, after writing the report (if asked) but no spline file unless
+// keep_unconverged, when the fit is left with det J <= 0 at a check point or det J > 0 is not
+// proved on every element.
 int run_fit(const FitCommand& cmd);
 
 // `ballmap iga-check SPLINE.xml`: the manufactured Poisson problem under h-refinement.
 int run_iga_check(const std::string& in, int levels, const std::string& report);
 
-// `ballmap run IN -o DIR`: check, map, repair, fit, iga-check and every export into DIR.
+// `ballmap run IN -o DIR`: check, map, repair, fit, iga-check and every export into DIR; stops
+// with kExitNotConverged at the stage (map or fit) that did not converge, after its report.
 struct RunCommand {
   MapCommand map;
   FitCommand fit;

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -145,8 +146,17 @@ CubedSphereKnots read_knot_lines(const std::string& path) {
   return knots;
 }
 
-// Fits, measures, exports; returns the report's "fit" object (and "iga_check" when asked).
-nlohmann::json fit_and_export(const FitCommand& cmd) {
+// The report of a fit ("fit", and "iga_check" when asked) and whether it is a valid IGA geometry;
+// if not, what it reached, naming the ball mesh.
+struct FitOutcome {
+  nlohmann::json report;
+  bool converged = false;
+  std::string reason;
+};
+
+// Fits, measures and exports (the spline files and iga-check only if the fit converged or
+// cmd.keep_unconverged; iga-check only on a converged fit).
+FitOutcome fit_and_export(const FitCommand& cmd) {
   const auto start = std::chrono::steady_clock::now();
   BallMeshFile b = load_ball_mesh(cmd.in);
   if (cmd.map == "harmonic") {  // the paper's promised study: fit the harmonic map instead of the OMT map
@@ -407,15 +417,23 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
   std::cerr << "[fit         ] det J certificate: positive proved on " << q.certificate.certified << " of "
             << q.certificate.elements << " elements (" << q.certificate.negative << " negative, " << q.certificate.uncertain
             << " uncertain), det J >= " << q.certificate.lower_bound << "\n";
-  if (j["nonpositive_jacobian_points"].get<long>() > 0)
-    std::cerr << "warning: det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "
-              << j["jacobian_points"].get<long>() << " sampled points: the spline is not a valid IGA geometry\n";
-  else if (q.certificate.negative > 0)
-    std::cerr << "warning: det J <= 0 between the sampled points on " << q.certificate.negative << " of "
-              << q.certificate.elements << " elements: the spline is not a valid IGA geometry\n";
-  else if (q.certificate.uncertain > 0)
-    std::cerr << "warning: det J > 0 is not proved on " << q.certificate.uncertain << " of " << q.certificate.elements
-              << " elements (det J > 0 at every sampled point)\n";
+  // A valid IGA geometry: det J > 0 at every check point and proved on every element.
+  FitOutcome outcome;
+  outcome.converged = j["nonpositive_jacobian_points"].get<long>() == 0 && q.certificate.positive();
+  j["converged"] = outcome.converged;
+  if (!outcome.converged) {
+    std::ostringstream s;
+    s << "the fit left det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "
+      << j["jacobian_points"].get<long>() << " check points, det J > 0 proved on " << q.certificate.certified << " of "
+      << q.certificate.elements << " elements (" << q.certificate.negative << " negative, " << q.certificate.uncertain
+      << " uncertain), smoothing tried up to " << *std::max_element(tried.begin(), tried.end()) << " (smallest det J " << q.certificate.min_det
+      << " at patch " << q.certificate.min_patch << ", (u,v,w) = (" << q.certificate.min_uvw.x() << ", "
+      << q.certificate.min_uvw.y() << ", " << q.certificate.min_uvw.z() << "))";
+    j["not_converged"] = s.str();
+    outcome.reason = cmd.in + ": " + s.str();
+  }
+  outcome.report = {{"fit", j}};
+  if (!outcome.converged && !cmd.keep_unconverged) return outcome;
 
   write_gismo_xml(cmd.out, spline);
   std::cerr << "wrote " << cmd.out << "\n";
@@ -453,20 +471,23 @@ nlohmann::json fit_and_export(const FitCommand& cmd) {
     write_spline_json(cmd.json, spline);
     std::cerr << "wrote " << cmd.json << "\n";
   }
-  nlohmann::json out = {{"fit", j}};
-  if (cmd.iga_levels > 0) {
+  if (outcome.converged && cmd.iga_levels > 0) {
     const IgaCheck c = iga_check(spline, cmd.iga_levels);
     print_iga(c);
-    out["iga_check"] = iga_to_json(c);
+    outcome.report["iga_check"] = iga_to_json(c);
   }
-  return out;
+  return outcome;
 }
 
 }  // namespace
 
 int run_fit(const FitCommand& cmd) {
-  const nlohmann::json j = fit_and_export(cmd);
-  if (!cmd.report.empty()) write_report(cmd.report, j);
+  const FitOutcome f = fit_and_export(cmd);
+  if (!cmd.report.empty()) write_report(cmd.report, f.report);
+  if (!f.converged) {
+    print_not_converged(f.reason);
+    return kExitNotConverged;
+  }
   return kExitOk;
 }
 
@@ -494,11 +515,15 @@ int run_pipeline(RunCommand cmd) {
   cmd.fit.mfem = (dir / "spline-mfem.mesh").string();
   cmd.fit.vts = (dir / "spline.pvd").string();
   cmd.fit.json = (dir / "spline.json").string();
-  const nlohmann::json fit = fit_and_export(cmd.fit);
+  const FitOutcome fit = fit_and_export(cmd.fit);
   std::ifstream in(cmd.map.report);
   nlohmann::json report = nlohmann::json::parse(in);
-  report.update(fit);
+  report.update(fit.report);
   write_report(cmd.map.report, report);
+  if (!fit.converged) {
+    print_not_converged(fit.reason);
+    return kExitNotConverged;
+  }
   return kExitOk;
 }
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // ballmap command line: parses the subcommands with CLI11 and maps failures to the
-// documented exit codes (0 ok, 2 bad input, 1 internal error).
+// documented exit codes (0 ok, 2 bad input, 1 internal error, 3 did not converge).
 #include <iostream>
 #include <memory>
 #include <string>
@@ -38,7 +38,10 @@ int main(int argc, char** argv) {
   using namespace ballmap::app;
   CLI::App app{
       "ballmap: volume-preserving maps of tetrahedral meshes onto the unit ball, for IGA preprocessing.\n"
-      "Exit status: 0 ok, 2 bad input (the message names the file, the fault and an element), 1 internal error."};
+      "Exit status: 0 ok, 2 bad input (the message names the file, the fault and an element), 1 internal error,\n"
+      "3 did not converge (a valid input the method could not handle: OMT not converged, inverted tets or folded\n"
+      "triangles left, det J > 0 not proved; one line says what was reached; the report is written, the ball mesh\n"
+      "or spline only with --keep-unconverged)."};
   app.set_version_flag("--version", std::string("ballmap ") + BALLMAP_VERSION);
   app.require_subcommand(1);
 
@@ -76,16 +79,24 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   map->add_option("--sphere-method", map_cmd.sphere_method, "conformal (default) or diffusion (the paper's Alg. 1)")
       ->check(CLI::IsMember({"conformal", "diffusion"}));
-  map->add_option("--tolerance", map_cmd.tolerance, "OMT stop: max relative cell mass error (default 1e-6)")
-      ->check(CLI::Range(1e-14, 1.0));
-  map->add_option("--max-iterations", map_cmd.max_iterations, "OMT Newton iteration limit (default 100)")
-      ->check(CLI::PositiveNumber);
+  auto add_omt_options = [](CLI::App* cmd, MapCommand& m) {
+    cmd->add_option("--tolerance", m.tolerance, "OMT stop: max relative cell mass error (default 1e-6)")
+        ->check(CLI::Range(1e-14, 1.0));
+    cmd->add_option("--max-iterations", m.max_iterations, "OMT Newton iteration limit (default 100)")
+        ->check(CLI::PositiveNumber);
+  };
+  add_omt_options(map, map_cmd);
   map->add_flag("!--no-repair", map_cmd.repair, "skip the flip repair (flipfix/) of the ball map");
+  map->add_flag("--keep-unconverged", map_cmd.keep_unconverged,
+                "write the ball mesh (and --svg, --morph) even when the map did not converge (exit status 3)");
   add_surface_options(map, map_cmd.surface);
 
   CLI::App* repair = app.add_subcommand("repair", "remove the inverted tets of a ball mesh written by `map`");
   repair->add_option("BALL", in, "ball mesh with the point array 'source' (.vtu)")->required();
   repair->add_option("-o,--output", out, "repaired ball mesh (.vtu)")->required();
+  bool keep_repair = false;
+  repair->add_flag("--keep-unconverged", keep_repair,
+                   "write the ball mesh even when inverted tets or folded triangles are left (exit status 3)");
 
   auto add_fit_options = [](CLI::App* cmd, FitCommand& fit) {
     cmd->add_option("--layout", fit.layout, "seven (default: inner cube and six shells, C0) or single (one patch, "
@@ -125,6 +136,9 @@ int main(int argc, char** argv) {
   fit->add_option("--knot-lines", fit_cmd.knot_lines,
                   "seven patches: fit on the knot lines of this earlier fit report (its fit.knot_lines) instead of "
                   "refining, e.g. to compare two maps on the same control points");
+  fit->add_flag("--keep-unconverged", fit_cmd.keep_unconverged,
+                "write the spline files even when det J > 0 is not proved on every element (exit status 3; no "
+                "iga-check)");
   add_fit_options(fit, fit_cmd);
 
   int iga_levels = 3;
@@ -141,6 +155,10 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", run_cmd.dir, "output folder")->required();
   run->add_option("--iga-levels", run_cmd.fit.iga_levels, "iga-check levels (default 3; 0 skips it)")
       ->check(CLI::Range(0, 6));
+  add_omt_options(run, run_cmd.map);
+  run->add_flag("--keep-unconverged", run_cmd.map.keep_unconverged,
+                "write the files of the stage that did not converge (map: ball.vtu, distortion.svg; fit: the spline "
+                "files) and stop there (exit status 3)");
   add_fit_options(run, run_cmd.fit);
   add_surface_options(run, run_cmd.map.surface);
 
@@ -160,11 +178,12 @@ int main(int argc, char** argv) {
 
   try {
     if (*map) return run_map(map_cmd);
-    if (*repair) return run_repair(in, out);
+    if (*repair) return run_repair(in, out, keep_repair);
     if (*fit) return run_fit(fit_cmd);
     if (*iga) return run_iga_check(in, iga_levels, out);
     if (*run) {
       if (run_cmd.fit.iga_levels == 1) throw ballmap::InputError("", "--iga-levels must be 0 or >= 2");
+      run_cmd.fit.keep_unconverged = run_cmd.map.keep_unconverged;
       return run_pipeline(run_cmd);
     }
     if (*check) return run_check(in, surface);
@@ -175,6 +194,8 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
+    // Bad input is InputError alone: a library's std::invalid_argument (a violated precondition)
+    // on an input that passed the checks is a bug, not the user's file.
     std::cerr << "internal error: " << e.what() << "\n";
     return kExitInternal;
   }

@@ -5,11 +5,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <sstream>
 
 #include "ballmap/core/boundary.h"
 #include "ballmap/core/distortion.h"
 #include "ballmap/core/normalize.h"
 #include "ballmap/core/check.h"
+#include "ballmap/core/tet_mesh.h"
 #include "ballmap/core/error.h"
 #include "ballmap/flipfix/flip_repair.h"
 #include "ballmap/io/morph.h"
@@ -32,9 +35,63 @@ void print_repair(const FlipRepairReport& f) {
   std::cerr << "[flipfix     ] inverted tets " << f.inverted_before << " -> " << f.inverted_after
             << ", folded triangles " << f.folded_before << " -> " << f.folded_after << ", " << f.clusters
             << " clusters, " << f.vertices_moved << " vertices moved, " << f.seconds << " s\n";
-  if (f.inverted_after > 0 || f.folded_after > 0)
-    std::cerr << "warning: flip repair left " << f.inverted_after << " inverted tets and " << f.folded_after
-              << " folded boundary triangles\n";
+}
+
+// A place where a result did not converge: what is there, the tet numbered as in the input
+// (-1 if none), a point in input coordinates; as text for the stderr line and JSON for the report.
+struct Fault {
+  std::string what;
+  int tet = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  std::string text() const {
+    std::ostringstream s;
+    s << what;
+    if (tet >= 0) s << " " << tet;
+    s << " near x = (" << point.x() << ", " << point.y() << ", " << point.z() << ") in input coordinates";
+    return s.str();
+  }
+  nlohmann::json to_json() const {
+    return {{"what", what}, {"tet", tet >= 0 ? nlohmann::json(tet) : nlohmann::json(nullptr)},
+            {"point", {point.x(), point.y(), point.z()}}};
+  }
+};
+
+// The first defect the flip repair left: the first inverted tet (inverted: #T flags of the final
+// map), else the first folded boundary triangle (f.remaining_faces, rows of boundary_faces(T)),
+// at its centroid in input coordinates (input: #V by 3); tets numbered from index_base.
+std::optional<Fault> first_repair_fault(const FlipRepairReport& f, const std::vector<char>& inverted,
+                                        const RowMatrixX3d& input, const RowMatrixX4i& T, int index_base) {
+  const auto t = std::find(inverted.begin(), inverted.end(), 1);
+  if (t != inverted.end()) {
+    const int k = static_cast<int>(t - inverted.begin());
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 4; ++j) c += input.row(T(k, j)).transpose() / 4;
+    return Fault{"first inverted tet", k + index_base, c};
+  }
+  if (!f.remaining_faces.empty()) {
+    const RowMatrixX3i F = boundary_faces(T);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 3; ++j) c += input.row(F(f.remaining_faces.front(), j)).transpose() / 3;
+    return Fault{"first folded boundary triangle", -1, c};
+  }
+  return std::nullopt;
+}
+
+std::string repair_left_text(const FlipRepairReport& f) {
+  return "flip repair left " + std::to_string(f.inverted_after) + " inverted tets and " +
+         std::to_string(f.folded_after) + " folded triangles";
+}
+
+// Where OMT did not converge: the first empty cell, else the cell of the largest relative mass
+// error |w_u - A_u| / A_u, at its vertex in input coordinates (input: #V by 3). None if the result
+// has no cell volumes.
+std::optional<Fault> omt_fault(const OmtResult& omt, const Eigen::VectorXd& masses, const RowMatrixX3d& input) {
+  if (omt.volumes.size() != masses.size() || masses.size() == 0) return std::nullopt;
+  for (Eigen::Index u = 0; u < masses.size(); ++u)
+    if (!(omt.volumes[u] > 0)) return Fault{"first empty cell", -1, input.row(u).transpose()};
+  Eigen::Index worst = 0;
+  ((omt.volumes - masses).cwiseAbs().cwiseQuotient(masses)).maxCoeff(&worst);
+  return Fault{"largest cell error", -1, input.row(worst).transpose()};
 }
 
 void print_progress(const std::string& stage, int iteration, double residual, double seconds) {
@@ -106,12 +163,42 @@ int run_map(const MapCommand& cmd) {
   }
   const MapDistortion final_map = map_distortion(r.source, r.ball);
 
-  write_mesh(cmd.out, ball_mesh_file(TetMesh{r.ball, r.source.T}, r.normalization.to_input(r.source.V),
-                                     &r.harmonic.X, final_map));
-  std::cerr << "wrote " << cmd.out << "\n";
+  // With --no-repair only OMT counts: the inverted tets are then what the user asked to see.
+  const bool repaired = !cmd.repair || (repair.inverted_after == 0 && repair.folded_after == 0);
+  const bool converged = r.omt.converged && repaired;
+  std::string reason;
+  std::optional<Fault> fault;
+  if (!converged) {
+    std::ostringstream s;
+    if (r.omt.converged)
+      s << "OMT converged after " << r.omt.iterations << " iterations";
+    else
+      s << "OMT stopped after " << r.omt.iterations << " of " << cmd.max_iterations << " iterations";
+    s << " at max relative cell error " << r.omt.max_rel_error << " (tolerance " << cmd.tolerance << ")";
+    if (!r.omt.converged) s << ", " << r.omt.empty_cells << " empty cells";
+    if (repaired && (fault = omt_fault(r.omt, r.masses, input.mesh.V))) s << " (" << fault->text() << ")";
+    if (cmd.repair) {
+      s << "; " << repair_left_text(repair);
+      if (!repaired && (fault = first_repair_fault(repair, final_map.inverted, input.mesh.V, input.mesh.T,
+                                                   input.index_base)))
+        s << " (" << fault->text() << ")";
+    }
+    reason = s.str();
+  }
+
+  if (converged || cmd.keep_unconverged) {
+    write_mesh(cmd.out, ball_mesh_file(TetMesh{r.ball, r.source.T}, r.normalization.to_input(r.source.V),
+                                       &r.harmonic.X, final_map));
+    std::cerr << "wrote " << cmd.out << "\n";
+  }
   if (!cmd.report.empty()) {
     nlohmann::json report = map_report(r, harmonic, final_map);
     report["input"]["file"] = cmd.in;
+    report["map"]["converged"] = converged;
+    if (!converged) {
+      report["map"]["not_converged"] = reason;
+      report["map"]["not_converged_at"] = fault ? fault->to_json() : nlohmann::json(nullptr);
+    }
     if (cmd.repair) {
       report["map"]["flipfix"] = flipfix_to_json(repair);
       report["map"]["before_repair"] = {{"inverted_tets", before_repair.inverted_tets},
@@ -122,19 +209,22 @@ int run_map(const MapCommand& cmd) {
     }
     write_report(cmd.report, report);
   }
-  if (!cmd.svg_dir.empty()) {
-    write_histograms(cmd.svg_dir, std::filesystem::path(cmd.in).stem().string(), harmonic, final_map);
-    std::cerr << "wrote " << cmd.svg_dir << "/distortion.svg\n";
+  if (converged || cmd.keep_unconverged) {
+    if (!cmd.svg_dir.empty()) {
+      write_histograms(cmd.svg_dir, std::filesystem::path(cmd.in).stem().string(), harmonic, final_map);
+      std::cerr << "wrote " << cmd.svg_dir << "/distortion.svg\n";
+    }
+    if (cmd.morph_frames > 0) {
+      const std::filesystem::path out(cmd.out);
+      const std::string dir = (out.parent_path() / (out.stem().string() + "-morph")).string();
+      const MorphSequence m = write_morph_sequence(dir, out.stem().string(), r.source, r.ball, cmd.morph_frames);
+      std::cerr << "wrote " << m.collection << " (" << m.frames.size() << " frames)\n";
+    }
   }
-  if (cmd.morph_frames > 0) {
-    const std::filesystem::path out(cmd.out);
-    const std::string dir = (out.parent_path() / (out.stem().string() + "-morph")).string();
-    const MorphSequence m = write_morph_sequence(dir, out.stem().string(), r.source, r.ball, cmd.morph_frames);
-    std::cerr << "wrote " << m.collection << " (" << m.frames.size() << " frames)\n";
+  if (!converged) {
+    print_not_converged(cmd.in + ": " + reason);
+    return kExitNotConverged;
   }
-  if (!r.omt.converged)
-    std::cerr << "warning: OMT stopped after " << r.omt.iterations << " iterations with max relative cell error "
-              << r.omt.max_rel_error << " (tolerance " << cmd.tolerance << ")\n";
   return kExitOk;
 }
 
@@ -157,16 +247,27 @@ BallMeshFile load_ball_mesh(const std::string& in) {
   return b;
 }
 
-int run_repair(const std::string& in, const std::string& out) {
+int run_repair(const std::string& in, const std::string& out, bool keep_unconverged) {
   const BallMeshFile b = load_ball_mesh(in);
   RowMatrixX3d ball = b.file.mesh.V;
   const FlipRepairReport f = repair_flips(b.source, ball, boundary_vertices(boundary_faces(b.file.mesh.T)));
   print_repair(f);
-  MeshFile result = ball_mesh_file(TetMesh{ball, b.file.mesh.T}, b.input, nullptr, map_distortion(b.source, ball));
-  for (const DataArray& a : b.file.point_data)
-    if (a.name != "source") result.point_data.push_back(a);
-  write_mesh(out, result);
-  std::cerr << "wrote " << out << "\n";
+  const MapDistortion d = map_distortion(b.source, ball);
+  const bool repaired = f.inverted_after == 0 && f.folded_after == 0;
+  if (repaired || keep_unconverged) {
+    MeshFile result = ball_mesh_file(TetMesh{ball, b.file.mesh.T}, b.input, nullptr, d);
+    for (const DataArray& a : b.file.point_data)
+      if (a.name != "source") result.point_data.push_back(a);
+    write_mesh(out, result);
+    std::cerr << "wrote " << out << "\n";
+  }
+  if (!repaired) {
+    std::string reason = in + ": " + repair_left_text(f);
+    if (const std::optional<Fault> fault = first_repair_fault(f, d.inverted, b.input, b.file.mesh.T, b.file.index_base))
+      reason += " (" + fault->text() + ")";
+    print_not_converged(reason);
+    return kExitNotConverged;
+  }
   return kExitOk;
 }
 
