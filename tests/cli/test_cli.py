@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The ballmap command line as a user meets it: exit codes (0 ok, 2 bad input, 1 internal),
-# one-line messages on stderr naming the file, data on stdout, no partial output files.
+# The ballmap command line as a user meets it: exit codes (0 ok, 2 bad input, 1 internal, 3 did not
+# converge), one-line messages on stderr naming the file, data on stdout, no partial output files.
 # Usage: test_cli.py BALLMAP_EXE WORKDIR [SHARED_DATA_DIR]
 import json
 import os
@@ -137,7 +137,8 @@ ball = os.path.join(work, "ellipsoid-ball.vtu")
 report = os.path.join(work, "ellipsoid-report.json")
 code, out, err = run("map", example, "-o", ball, "--report", report, "--svg", os.path.join(work, "svg"), "--morph", "3")
 rep = json.load(open(report)) if code == 0 and os.path.exists(report) else {}
-expect(code == 0 and rep.get("omt", {}).get("converged") is True and rep.get("map", {}).get("inverted_tets") == 0,
+expect(code == 0 and rep.get("omt", {}).get("converged") is True and rep.get("map", {}).get("inverted_tets") == 0
+       and rep.get("map", {}).get("converged") is True and "did not converge" not in err,
        "map converges and leaves no inverted tet: %s" % err.strip()[-300:])
 expect(all(k in rep for k in ["input", "sphere_map", "harmonic_map", "omt", "map"]) and "flipfix" in rep.get("map", {}),
        "the map report has every section")
@@ -157,6 +158,49 @@ for bad_args, what in [(["--morph", "1"], "--morph 1"), (["--sphere-method", "sp
     code, out, err = run("map", example, "-o", target, *bad_args)
     expect(code == 2 and not os.path.exists(target), "map with %s exits 2 and writes nothing" % what)
 
+
+# A valid input the method cannot map (OMT stopped after one Newton step): exit 3, one line saying
+# what was reached, the report with converged false, no ball mesh (nor histograms) unless
+# --keep-unconverged.
+def not_converged_lines(err):
+    return [l for l in err.splitlines() if l.startswith("ballmap: did not converge: ")]
+
+
+stopped = os.path.join(work, "stopped-ball.vtu")
+stopped_report = os.path.join(work, "stopped-report.json")
+stopped_svg = os.path.join(work, "stopped-svg")
+code, out, err = run("map", example, "-o", stopped, "--report", stopped_report, "--svg", stopped_svg,
+                     "--max-iterations", "1")
+srep = json.load(open(stopped_report)) if os.path.exists(stopped_report) else {}
+somt, smap = srep.get("omt", {}), srep.get("map", {})
+flip = smap.get("flipfix", {})
+lines = not_converged_lines(err)
+expect(code == 3 and len(lines) == 1 and example in lines[0] and "OMT stopped after 1 of 1 iterations" in lines[0]
+       and "at max relative cell error %g (tolerance 1e-06), %d empty cells" % (somt.get("max_rel_cell_error", -1),
+                                                                             somt.get("empty_cells", -1)) in lines[0]
+       and "flip repair left %d inverted tets and %d folded triangles" % (flip.get("inverted_tets_after", -1),
+                                                                          flip.get("folded_triangles_after", -1))
+       in lines[0] and " in input coordinates" in lines[0],
+       "map that did not converge: exit 3 and one line with the iterations, the cell error, what the repair left "
+       "and where: %d %s" % (code, err.strip()[-400:]))
+expect(smap.get("converged") is False and somt.get("converged") is False and smap.get("not_converged", "-") in lines[0]
+       and len((smap.get("not_converged_at") or {}).get("point", [])) == 3,
+       "its report is written, with map.converged false, what was reached and where: %s" % smap.get("not_converged"))
+expect(not os.path.exists(stopped) and not os.path.exists(stopped_svg), "a map that did not converge writes no ball mesh")
+code, out, err = run("map", example, "-o", stopped, "--max-iterations", "1", "--no-repair", "--keep-unconverged")
+lines = not_converged_lines(err)
+expect(code == 3 and os.path.exists(stopped) and len(lines) == 1 and "flip repair" not in lines[0],
+       "map --keep-unconverged writes the ball mesh and still exits 3 (with --no-repair only OMT is named): %s"
+       % err.strip()[-300:])
+stopped_run = os.path.join(work, "stopped-run")
+code, out, err = run("run", example, "-o", stopped_run, "--elements", "2", "--iga-levels", "2", "--max-iterations", "1")
+rrep = json.load(open(os.path.join(stopped_run, "report.json"))) if os.path.exists(
+    os.path.join(stopped_run, "report.json")) else {}
+expect(code == 3 and len(not_converged_lines(err)) == 1 and rrep.get("map", {}).get("converged") is False
+       and "fit" not in rrep and sorted(os.listdir(stopped_run)) == ["report.json"],
+       "run stops at a map that did not converge: exit 3, only the report: %s %s"
+       % (os.listdir(stopped_run) if os.path.isdir(stopped_run) else None, err.strip()[-300:]))
+
 # ballmap fit / iga-check / run: the spline volume of the inverse map, small so the test stays fast.
 spline = os.path.join(work, "ellipsoid.xml")
 fit_report = os.path.join(work, "fit.json")
@@ -166,7 +210,7 @@ code, out, err = run("fit", ball, "-o", spline, "--elements", "4", "--mfem",
                      "--report", fit_report)
 fit = json.load(open(fit_report)).get("fit", {}) if os.path.exists(fit_report) else {}
 expect(code == 0 and os.path.exists(spline) and fit.get("patches") == 7 and fit.get("nonpositive_jacobian_points") == 0
-       and fit.get("min_det_j", 0) > 0, "fit writes a seven-patch spline with det J > 0: %s" % err.strip()[-300:])
+       and fit.get("min_det_j", 0) > 0 and fit.get("converged") is True, "fit writes a seven-patch spline with det J > 0: %s" % err.strip()[-300:])
 cert = fit.get("jacobian_certificate") or {}
 expect(cert.get("elements", 0) > 0 and cert.get("certified") == cert.get("elements") and cert.get("negative") == 0
        and 0 < cert.get("min_det_j_lower_bound", 0) <= fit.get("min_det_j", 0) and "det J certificate: positive proved" in err,
@@ -230,7 +274,8 @@ expect(code == 2 and not os.path.exists(os.path.join(work, "no.xml")), "fit of a
 rundir = os.path.join(work, "run")
 code, out, err = run("run", example, "-o", rundir, "--elements", "2", "--iga-levels", "2")
 rep = json.load(open(os.path.join(rundir, "report.json"))) if os.path.exists(os.path.join(rundir, "report.json")) else {}
-expect(code == 0 and all(k in rep for k in ["omt", "map", "fit", "iga_check"]) and
+expect(code == 0 and all(k in rep for k in ["omt", "map", "fit", "iga_check"]) and rep["map"].get("converged") is True
+       and rep["fit"].get("converged") is True and
        all(os.path.exists(os.path.join(rundir, f)) for f in ["ball.vtu", "spline.xml", "spline-mfem.mesh", "spline.pvd",
                                                             "distortion.svg"]),
        "run writes ball.vtu, spline.xml, spline-mfem.mesh, spline.pvd, the histograms and one report: %s"
