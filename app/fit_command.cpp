@@ -154,8 +154,8 @@ struct FitOutcome {
   std::string reason;
 };
 
-// Fits, measures and exports (the spline files and iga-check only if the fit converged or
-// cmd.keep_unconverged; iga-check only on a converged fit).
+// Fits, measures and exports: the spline files only if the fit converged or cmd.keep_unconverged,
+// iga-check only on a converged fit.
 FitOutcome fit_and_export(const FitCommand& cmd) {
   const auto start = std::chrono::steady_clock::now();
   BallMeshFile b = load_ball_mesh(cmd.in);
@@ -426,8 +426,8 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
     s << "the fit left det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "
       << j["jacobian_points"].get<long>() << " check points, det J > 0 proved on " << q.certificate.certified << " of "
       << q.certificate.elements << " elements (" << q.certificate.negative << " negative, " << q.certificate.uncertain
-      << " uncertain), smoothing tried up to " << *std::max_element(tried.begin(), tried.end()) << " (smallest det J " << q.certificate.min_det
-      << " at patch " << q.certificate.min_patch << ", (u,v,w) = (" << q.certificate.min_uvw.x() << ", "
+      << " uncertain), smoothing tried up to " << *std::max_element(tried.begin(), tried.end())
+      << " (smallest det J " << q.certificate.min_det << " at patch " << q.certificate.min_patch << ", (u,v,w) = (" << q.certificate.min_uvw.x() << ", "
       << q.certificate.min_uvw.y() << ", " << q.certificate.min_uvw.z() << "))";
     j["not_converged"] = s.str();
     outcome.reason = cmd.in + ": " + s.str();
