@@ -213,7 +213,7 @@ Limbed tool() {
   l.parts.push_back({root, tip, kShaft});
   l.blend = 0.03;
   l.bounding_radius = 1.6;
-  l.body_size_ratio = 3;
+  l.body_size_ratio = 2;
   return l;
 }
 
@@ -272,7 +272,7 @@ constexpr std::array<Example, 10> kExamples{{
     {"arms8", nullptr, arms8, 0.08},
     {"arms16", nullptr, arms16, 0.08},
     {"arms32", nullptr, arms32, 0.08},
-    {"tool", nullptr, tool, 0.035},
+    {"tool", nullptr, tool, 0.03},
     {"hand", nullptr, hand, 0.045},
 }};
 
