@@ -66,18 +66,10 @@ void check_points(const RowMatrixX3d& P, const char* who) {
   for (int u = 0; u < P.rows(); ++u)
     if (!P.row(u).allFinite())
       throw std::invalid_argument(std::string(who) + ": point " + std::to_string(u) + " is not finite");
-  std::vector<int> order(P.rows());
-  std::iota(order.begin(), order.end(), 0);
-  auto less = [&](int a, int b) {
-    return std::tuple(P(a, 0), P(a, 1), P(a, 2)) < std::tuple(P(b, 0), P(b, 1), P(b, 2));
-  };
-  std::sort(order.begin(), order.end(), less);
-  for (std::size_t k = 1; k < order.size(); ++k) {
-    const int a = std::min(order[k - 1], order[k]), b = std::max(order[k - 1], order[k]);
-    if (P.row(a) == P.row(b))
-      throw std::invalid_argument(std::string(who) + ": points " + std::to_string(a) + " and " + std::to_string(b) +
-                                  " coincide");
-  }
+  const std::vector<std::pair<int, int>> same = coincident_points(P);
+  if (!same.empty())
+    throw std::invalid_argument(std::string(who) + ": points " + std::to_string(same[0].first) + " and " +
+                                std::to_string(same[0].second) + " coincide");
 }
 
 void check_vector(const VectorXd& x, Eigen::Index n, const char* who, const char* what) {
@@ -396,6 +388,22 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
 }
 
 }  // namespace
+
+std::vector<std::pair<int, int>> coincident_points(const RowMatrixX3d& P) {
+  std::vector<int> order(P.rows());
+  std::iota(order.begin(), order.end(), 0);
+  auto less = [&](int a, int b) {
+    return std::tuple(P(a, 0), P(a, 1), P(a, 2), a) < std::tuple(P(b, 0), P(b, 1), P(b, 2), b);
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<std::pair<int, int>> pairs;
+  for (std::size_t k = 1, first = 0; k < order.size(); ++k) {
+    if (P.row(order[k]) != P.row(order[first])) first = k;
+    else pairs.emplace_back(order[first], order[k]);
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.second < y.second; });
+  return pairs;
+}
 
 OmtResult semi_discrete_omt(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& options,
                             const std::function<void(const OmtIteration&)>& progress) {

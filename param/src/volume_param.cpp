@@ -52,6 +52,16 @@ BallMapResult volume_preserving_map(const TetMesh& mesh, const BallMapOptions& o
   report("harmonic_map", 0, r.harmonic.inverted_tets);
 
   r.masses = vertex_masses(r.source);  // eq. 28; sums to 4π/3 after normalization
+  const std::size_t coincident = coincident_points(r.harmonic.X).size();
+  if (coincident > 0) {
+    // Harmonic images equal in double precision (a squeezed part) are no OMT sites: the map
+    // stops at the harmonic image, unconverged, each repeated point counted as an empty cell.
+    r.omt.empty_cells = static_cast<int>(coincident);
+    r.omt.max_rel_error = 1;
+    r.ball = r.harmonic.X;
+    r.seconds = seconds_since(start);
+    return r;
+  }
   r.omt = semi_discrete_omt(r.harmonic.X, r.masses, options.omt, [&](const OmtIteration& it) {
     report("omt", it.iteration, it.max_rel_error);
   });

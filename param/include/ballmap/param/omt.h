@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -67,6 +68,10 @@ struct OmtResult {
 // non-positive masses, coincident points).
 OmtResult semi_discrete_omt(const RowMatrixX3d& P, const Eigen::VectorXd& A, const OmtOptions& options = {},
                             const std::function<void(const OmtIteration&)>& progress = {});
+
+// The points of P (#P by 3) equal to an earlier one: pairs (a, b), a < b, P.row(a) == P.row(b), a
+// the first point of its value, sorted by b (one pair per point that repeats another).
+std::vector<std::pair<int, int>> coincident_points(const RowMatrixX3d& P);
 
 // The power cells W_u(h) ∩ D³ of the heights h (eqs. 14-17).
 struct BallPowerCells {

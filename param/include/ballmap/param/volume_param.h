@@ -40,7 +40,9 @@ using BallMapProgress = std::function<void(const std::string& stage, int iterati
 
 // Maps a mesh that passed check_mesh() onto the unit ball. Interior vertices go to the
 // centroid of their power cell ∩ D³; boundary vertices to the normalized centroid of the
-// cell's spherical face W_u ∩ S², so that the boundary stays on the sphere.
+// cell's spherical face W_u ∩ S², so that the boundary stays on the sphere. If the harmonic map
+// sends vertices to equal points (in double precision), no OMT is run: ball is the harmonic image,
+// omt.converged is false, omt.empty_cells the number of repeated points and omt.volumes empty.
 BallMapResult volume_preserving_map(const TetMesh& mesh, const BallMapOptions& options = {},
                                     const BallMapProgress& progress = {});
 
