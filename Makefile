@@ -1,11 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # ballmap: `make demo` and `make test` install missing Debian packages, configure,
-# build and run; `make bench` runs the model benchmarks on ../shared/data.
+# build and run; `make bench` runs the model benchmarks on ../shared/data and the stress shapes.
 BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps test-deps configure build demo test bench clean
+.PHONY: all deps test-deps configure build demo test bench bench-stress clean
 
 all: build
 
@@ -32,6 +32,12 @@ test: test-deps configure
 bench: build
 	@/usr/bin/python3 bench/map_bench.py $(BUILD)/app/ballmap ../shared/data out/bench
 	@$(BUILD)/bench/bench_ball_cell
+	@$(MAKE) --no-print-directory bench-stress
+
+# The stress shapes with thin parts at S and L sizes, for each sphere method in STRESS_METHODS.
+STRESS_METHODS ?= conformal
+bench-stress: build
+	@/usr/bin/python3 bench/stress_bench.py $(BUILD)/app/ballmap out/bench --methods $(STRESS_METHODS)
 
 clean:
 	rm -rf $(BUILD) out
