@@ -221,7 +221,7 @@ Limbed tool() {
 // out of its top edge, slightly splayed, and a thumb out of its side towards the front; the fingers
 // (little to index) have radii 0.062–0.072 and reach 0.5–0.75 beyond the palm, the thumb 0.085 and
 // 0.45 (aspect ratios 5.3–10.4). Each finger is a capsule from inside the palm; outside the palm no
-// two meet, so the solid is a ball with four balls glued to it along disks: a ball.
+// two meet, so the solid is a ball with five balls glued to it along disks: a ball.
 Limbed hand() {
   struct Finger {
     Vector3d start, dir;
