@@ -34,7 +34,7 @@ int run_make_example(const std::string& name, const std::string& out, double siz
 struct MapCommand {
   std::string in, out, report, svg_dir;
   int morph_frames = 0;
-  std::string sphere_method = "conformal";
+  std::string sphere_method = "progressive";
   double tolerance = 1e-6;
   int max_iterations = 100;
   bool repair = true;  // run flipfix/ on the ball map

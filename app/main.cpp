@@ -77,8 +77,8 @@ int main(int argc, char** argv) {
   map->add_option("--svg", map_cmd.svg_dir, "write distortion histograms (harmonic vs OMT) into this folder");
   map->add_option("--morph", map_cmd.morph_frames, "write N morphing frames (source to ball) as a .pvd collection")
       ->check(CLI::NonNegativeNumber);
-  map->add_option("--sphere-method", map_cmd.sphere_method, "conformal (default) or diffusion (the paper's Alg. 1)")
-      ->check(CLI::IsMember({"conformal", "diffusion"}));
+  map->add_option("--sphere-method", map_cmd.sphere_method, "progressive (default: no squeezed thin parts), conformal (the paper's harmonic map, fast) or diffusion (the paper's Alg. 1 as written)")
+      ->check(CLI::IsMember({"conformal", "progressive", "diffusion"}));
   auto add_omt_options = [](CLI::App* cmd, MapCommand& m) {
     cmd->add_option("--tolerance", m.tolerance, "OMT stop: max relative cell mass error (default 1e-6)")
         ->check(CLI::Range(1e-14, 1.0));

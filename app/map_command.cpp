@@ -28,7 +28,8 @@ namespace {
 SphereMethod parse_sphere_method(const std::string& name) {
   if (name == "conformal") return SphereMethod::Conformal;
   if (name == "diffusion") return SphereMethod::Diffusion;
-  throw InputError("", "--sphere-method must be 'conformal' or 'diffusion', not '" + name + "'");
+  if (name == "progressive") return SphereMethod::Progressive;
+  throw InputError("", "--sphere-method must be 'progressive', 'conformal' or 'diffusion', not '" + name + "'");
 }
 
 void print_repair(const FlipRepairReport& f) {

@@ -82,13 +82,26 @@ TEST(VolumeParam, SameResultWithOneOrTwoThreads) {
   EXPECT_EQ(one.harmonic.X, two.harmonic.X);
 }
 
-TEST(VolumeParam, ThinArmsSqueezedByTheHarmonicMapStillConverge) {
-  // The starfish's arm tips shrink exponentially under the conformal sphere map: the OMT
-  // starts with cells ~1e-12 and first admissible damped steps ~2^-21.
-  const BallMapResult r = volume_preserving_map(make_example("starfish"));
-  ASSERT_TRUE(r.omt.converged) << "max relative cell error " << r.omt.max_rel_error;
-  EXPECT_EQ(r.omt.empty_cells, 0);
-  EXPECT_LT(r.omt.history[1].step, 1e-4);  // damping was needed
-  EXPECT_EQ(r.omt.history.back().step, 1.0);  // and the end is full Newton steps
-  EXPECT_LE(r.omt.iterations, 30);
+TEST(VolumeParam, ThinArmsConvergeFromBothStarts) {
+  // The starfish's arm tips: the conformal sphere map (the paper's harmonic map) shrinks them
+  // exponentially, so the OMT starts with tiny cells and needs damped steps ~2^-21; the
+  // progressive default does not squeeze them, and the OMT takes near-full steps at once.
+  const TetMesh starfish = make_example("starfish");
+  BallMapOptions paper;
+  paper.sphere.method = SphereMethod::Conformal;
+  const BallMapResult conformal = volume_preserving_map(starfish, paper);
+  ASSERT_TRUE(conformal.omt.converged) << "max relative cell error " << conformal.omt.max_rel_error;
+  EXPECT_EQ(conformal.omt.empty_cells, 0);
+  EXPECT_LT(conformal.omt.history[1].step, 1e-4);  // damping was needed
+  EXPECT_EQ(conformal.omt.history.back().step, 1.0);  // and the end is full Newton steps
+  EXPECT_LE(conformal.omt.iterations, 30);
+
+  const BallMapResult progressive = volume_preserving_map(starfish);
+  EXPECT_EQ(progressive.sphere.method, "progressive");
+  ASSERT_TRUE(progressive.omt.converged) << "max relative cell error " << progressive.omt.max_rel_error;
+  EXPECT_EQ(progressive.omt.empty_cells, 0);
+  EXPECT_GT(progressive.omt.history[1].step, 1e-3);
+  EXPECT_LE(progressive.omt.iterations, 10);
+  EXPECT_GT(map_distortion(progressive.source, progressive.harmonic.X).volume.min,
+            map_distortion(conformal.source, conformal.harmonic.X).volume.min + 10);  // e^10 less squeezed
 }

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sphere_map(): validation, the choice of method, the final exact fold count.
 //
-// The default is SphereMethod::Conformal. The paper's Alg. 1 is an explicit scheme: its stable
+// The default is SphereMethod::Progressive: a harmonic (conformal) map of a protrusion of length L
+// and radius r shrinks it by a factor like e^(-c L/r), below the spacing of doubles on long thin
+// parts, which no later stage can undo; the progressive embedding keeps every triangle's share of
+// S² within a bounded factor of its share of the surface (sphere_map_progressive.cpp).
+// The paper's Alg. 1 is an explicit scheme: its stable
 // step is δ ~ 1/max_u Σ_v k_uv, so it needs thousands of iterations (growing with the square of
 // the mesh's diameter in edges) to reach the harmonic map, and it starts from the Gauss map,
 // which folds wherever the surface is not convex; nothing in the diffusion guarantees those
