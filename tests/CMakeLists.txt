@@ -82,6 +82,7 @@ add_test(NAME crosscheck_spline_exports
 add_test(NAME cli COMMAND ${BALLMAP_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py $<TARGET_FILE:ballmap>
          ${CMAKE_CURRENT_BINARY_DIR}/cli ${BALLMAP_SHARED_DATA})
 ballmap_test(test_stress_shapes test_stress_shapes.cpp)
+ballmap_test(test_stress_map test_stress_map.cpp)
 
 # MFEM itself as the oracle of the MFEM NURBS export (built where MFEM is found, else skipped).
 add_subdirectory(mfem)
