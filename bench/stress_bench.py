@@ -17,9 +17,9 @@ import time
 # name: (aspect ratio of the thin parts, as examples/shapes.cpp defines them; S size, the shape's default;
 # L size, about 20k vertices). Sizes are the mean edge length in the thinnest part.
 SHAPES = {
-    "arms4": ("4", 0.08, 0.028),
-    "arms8": ("8", 0.08, 0.03),
-    "arms16": ("16", 0.08, 0.032),
+    "arms4": ("4", 0.08, 0.03),
+    "arms8": ("8", 0.08, 0.032),
+    "arms16": ("16", 0.08, 0.036),
     "arms32": ("32", 0.08, 0.043),
     "tool": ("30", 0.03, 0.011),
     "hand": ("5.3–10.4", 0.045, 0.018),
