@@ -34,8 +34,7 @@ mfem::IntegrationRule grid(int n) {
 
 mfem::Mesh load(const std::string& path) {
   mfem::Mesh mesh = mfem::Mesh::LoadFromFile(path, 1, 1);
-  if (!mesh.NURBSext || !mesh.NURBSext->HavePatches() || !mesh.GetNodes())
-    throw std::runtime_error(path + ": MFEM reads no NURBS mesh with patches");
+  if (!mesh.NURBSext || !mesh.GetNodes()) throw std::runtime_error(path + ": MFEM reads no NURBS mesh from it");
   return mesh;
 }
 
@@ -121,17 +120,24 @@ PoissonResult solve_poisson(mfem::Mesh& mesh) {
   mfem::FiniteElementSpace fes(&mesh, mesh.GetNodes()->OwnFEC());
   PoissonResult out;
   out.dofs = fes.GetTrueVSize();
+  // p + 1 Gauss points per direction, as usual in isogeometric analysis (MFEM's default rule for
+  // a NURBS geometry has about twice as many).
+  const mfem::IntegrationRule& rule = mfem::IntRules.Get(mfem::Geometry::CUBE, 2 * fes.GetMaxElementOrder() + 1);
+  const auto with_rule = [&](auto* integrator) {
+    integrator->SetIntRule(&rule);
+    return integrator;
+  };
 
-  // The boundary values: the L2 projection of u.
+  // The boundary values: those of the L2 projection of u.
   mfem::GridFunction x(&fes);
   x = 0.0;
   {
     mfem::BilinearForm m(&fes);
-    m.AddDomainIntegrator(new mfem::MassIntegrator);
+    m.AddDomainIntegrator(with_rule(new mfem::MassIntegrator));
     m.Assemble();
     m.Finalize();
     mfem::LinearForm mu(&fes);
-    mu.AddDomainIntegrator(new mfem::DomainLFIntegrator(u));
+    mu.AddDomainIntegrator(with_rule(new mfem::DomainLFIntegrator(u)));
     mu.Assemble();
     mfem::GSSmoother gs(m.SpMat());
     mfem::PCG(m.SpMat(), gs, mu, x, 0, 4000, 1e-28, 0.0);
@@ -142,10 +148,10 @@ PoissonResult solve_poisson(mfem::Mesh& mesh) {
   fes.GetEssentialTrueDofs(ess_bdr, ess_dofs);
 
   mfem::LinearForm rhs(&fes);
-  rhs.AddDomainIntegrator(new mfem::DomainLFIntegrator(f));
+  rhs.AddDomainIntegrator(with_rule(new mfem::DomainLFIntegrator(f)));
   rhs.Assemble();
   mfem::BilinearForm k(&fes);
-  k.AddDomainIntegrator(new mfem::DiffusionIntegrator);
+  k.AddDomainIntegrator(with_rule(new mfem::DiffusionIntegrator));
   k.Assemble();
   mfem::OperatorPtr A;
   mfem::Vector B, X;

@@ -16,7 +16,7 @@ class Mesh;
 namespace ballmap::mfem_oracle {
 
 // An MFEM NURBS mesh read from `path` as MFEM's own programs read it (mfem::Mesh(path, 1, 1)).
-// Throws std::runtime_error if MFEM reads no NURBS mesh with patches from it.
+// Throws std::runtime_error if MFEM reads no NURBS mesh (with nodes) from it.
 mfem::Mesh load(const std::string& path);
 
 struct GeometryComparison {
@@ -54,7 +54,8 @@ struct PoissonResult {
 // Solves -Δu = f in MFEM on `mesh` with its own NURBS space (isoparametric, as MFEM's example 1),
 // u = sin(X + 0.3) sin(2Y + 0.2) sin(1.5Z + 0.1) in the coordinates X = (x - c)/r of the bounding
 // box (centre c, half diagonal r); u = its L2 projection on the boundary dofs; PCG with a
-// Gauss-Seidel preconditioner to a relative residual of 1e-12.
+// Gauss-Seidel preconditioner to a relative residual of 1e-12; p + 1 Gauss points per direction
+// for the integrals, 2p + 3 for the error.
 PoissonResult solve_poisson(mfem::Mesh& mesh);
 
 }  // namespace ballmap::mfem_oracle
