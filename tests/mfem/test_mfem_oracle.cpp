@@ -43,6 +43,8 @@ struct Case {
   int grid = 7;
 };
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 Multipatch seven_uniform(int degree) { return cubed_sphere_ball(degree, 3); }
 Multipatch seven_skewed(int degree) { return cubed_sphere_ball(degree, skewed_knots()); }
 
