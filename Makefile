@@ -34,10 +34,13 @@ bench: build
 	@$(BUILD)/bench/bench_ball_cell
 	@$(MAKE) --no-print-directory bench-stress
 
-# The stress shapes with thin parts at S and L sizes, for each sphere method in STRESS_METHODS.
-STRESS_METHODS ?= conformal
+# The stress shapes with thin parts at S and L sizes and the tet meshes of STRESS_MODELS (a glob), each
+# mapped with every sphere method in STRESS_METHODS, side by side.
+STRESS_METHODS ?= progressive,conformal
+STRESS_MODELS ?= ../shared/data/tets/*_L.mesh
 bench-stress: build
-	@/usr/bin/python3 bench/stress_bench.py $(BUILD)/app/ballmap out/bench --methods $(STRESS_METHODS)
+	@/usr/bin/python3 bench/stress_bench.py $(BUILD)/app/ballmap out/bench --methods $(STRESS_METHODS) \
+		--models '$(STRESS_MODELS)'
 
 clean:
 	rm -rf $(BUILD) out

@@ -4,8 +4,10 @@
 # sizes and maps each with every sphere method given (`ballmap map --sphere-method M`), then writes
 # OUT_DIR/stress.jsonl (one line per run) and OUT_DIR/stress.md: a table per method and the methods side
 # by side, so the table says how far the aspect ratio goes before the map degrades.
-# Usage: stress_bench.py BALLMAP_EXE OUT_DIR [--methods conformal,...] [--sizes S,L] [--shapes a,b] [--timeout 900]
+# Usage: stress_bench.py BALLMAP_EXE OUT_DIR [--methods progressive,conformal] [--sizes S,L] [--shapes a,b]
+# [--timeout 900] [--models GLOB]  (GLOB: real tet meshes mapped as they are, beside the shapes)
 import argparse
+import glob
 import json
 import os
 import platform
@@ -32,6 +34,8 @@ ap.add_argument("--methods", default="conformal", help="comma-separated --sphere
 ap.add_argument("--sizes", default="S,L", help="S (default sizes, 1k–5k vertices), L (~20k vertices) or both")
 ap.add_argument("--shapes", default=",".join(SHAPES), help="comma-separated stress shapes")
 ap.add_argument("--timeout", type=float, default=900, help="seconds per ballmap map run")
+ap.add_argument("--models", default="", help="also map these tet meshes as they are (a glob, e.g. "
+                "../shared/data/tets/*_L.mesh): the methods side by side on real models")
 args = ap.parse_args()
 
 methods = [m for m in args.methods.split(",") if m]
@@ -63,8 +67,18 @@ def run(cmd, log_path, timeout=None):
     return status, code, wall
 
 
-rows = []
-with open(os.path.join(args.out, "stress.jsonl"), "w") as lines:
+def get(r, *keys):
+    """The report's value at keys, or None where the report (or that field) is missing."""
+    x = r.get("report")
+    for k in keys:
+        if not isinstance(x, dict) or k not in x:
+            return None
+        x = x[k]
+    return x
+
+
+def inputs():
+    """(shape, size name, size, aspect, mesh path, vertices, tets, meshing seconds) per mesh to map."""
     for shape in shapes:
         aspect, s_size, l_size = SHAPES[shape]
         for size_name in sizes:
@@ -78,37 +92,40 @@ with open(os.path.join(args.out, "stress.jsonl"), "w") as lines:
                 sys.exit(1)
             made = re.search(r"(\d+) vertices, (\d+) tets", open(os.path.join(work, tag + "-mesh.log")).read())
             vertices, tets = (int(made.group(1)), int(made.group(2))) if made else (None, None)
-            for method in methods:
-                run_tag = "%s-%s" % (tag, method)
-                report = os.path.join(work, run_tag + ".json")
-                if os.path.exists(report):
-                    os.remove(report)  # a report left by an earlier run must not stand for this one
-                status, code, wall = run([args.exe, "map", mesh, "-o", os.path.join(work, run_tag + ".vtu"),
-                                          "--report", report, "--sphere-method", method],
-                                         os.path.join(work, run_tag + ".log"), args.timeout)
-                r = {"shape": shape, "size_name": size_name, "size": size, "aspect": aspect, "method": method,
-                     "vertices": vertices, "tets": tets, "mesh_seconds": mesh_seconds, "status": status,
-                     "exit_code": code, "wall_seconds": wall}
-                if os.path.exists(report):
-                    r["report"] = json.load(open(report))
-                else:
-                    r["log_tail"] = open(os.path.join(work, run_tag + ".log")).read().strip()[-300:]
-                lines.write(json.dumps(r) + "\n")
-                lines.flush()
-                rows.append(r)
-                omt = r.get("report", {}).get("omt", {})
-                print("%s %s: %s, %.1f s, OMT %s iterations, max rel error %s" % (
-                    tag, method, status, wall, omt.get("newton_iterations", "–"), omt.get("max_rel_cell_error", "–")))
+            yield shape, size_name, size, aspect, mesh, vertices, tets, mesh_seconds
+    for mesh in sorted(glob.glob(args.models)) if args.models else []:
+        name = os.path.basename(mesh)[: -len(".mesh")]
+        shape, _, size_name = name.rpartition("_")
+        yield shape or name, size_name, None, "–", mesh, None, None, 0.0
 
 
-def get(r, *keys):
-    """The report's value at keys, or None where the report (or that field) is missing."""
-    x = r.get("report")
-    for k in keys:
-        if not isinstance(x, dict) or k not in x:
-            return None
-        x = x[k]
-    return x
+rows = []
+with open(os.path.join(args.out, "stress.jsonl"), "w") as lines:
+    for shape, size_name, size, aspect, mesh, vertices, tets, mesh_seconds in inputs():
+        tag = "%s_%s" % (shape, size_name)
+        for method in methods:
+            run_tag = "%s-%s" % (tag, method)
+            report = os.path.join(work, run_tag + ".json")
+            if os.path.exists(report):
+                os.remove(report)  # a report left by an earlier run must not stand for this one
+            status, code, wall = run([args.exe, "map", mesh, "-o", os.path.join(work, run_tag + ".vtu"),
+                                      "--report", report, "--sphere-method", method],
+                                     os.path.join(work, run_tag + ".log"), args.timeout)
+            r = {"shape": shape, "size_name": size_name, "size": size, "aspect": aspect, "method": method,
+                 "vertices": vertices, "tets": tets, "mesh_seconds": mesh_seconds, "status": status,
+                 "exit_code": code, "wall_seconds": wall}
+            if os.path.exists(report):
+                r["report"] = json.load(open(report))
+                r["vertices"] = r["vertices"] or get(r, "input", "vertices")
+                r["tets"] = r["tets"] or get(r, "input", "tets")
+            else:
+                r["log_tail"] = open(os.path.join(work, run_tag + ".log")).read().strip()[-300:]
+            lines.write(json.dumps(r) + "\n")
+            lines.flush()
+            rows.append(r)
+            omt = r.get("report", {}).get("omt", {})
+            print("%s %s: %s, %.1f s, OMT %s iterations, max rel error %s" % (
+                tag, method, status, wall, omt.get("newton_iterations", "–"), omt.get("max_rel_cell_error", "–")))
 
 
 def fmt(x, spec):
@@ -154,8 +171,8 @@ for method in methods:
         if r["method"] != method:
             continue
         f = get(r, "map", "flipfix") or {}
-        md.append("| %s | %s %.3g | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %s | %s |" % (
-            r["shape"], r["size_name"], r["size"], r["aspect"], fmt(r["vertices"], "%d"), fmt(r["tets"], "%d"),
+        md.append("| %s | %s %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %s | %s |" % (
+            r["shape"], r["size_name"], fmt(r["size"], "%.3g"), r["aspect"], fmt(r["vertices"], "%d"), fmt(r["tets"], "%d"),
             r["status"], fmt(map_converged(r), "%s"), fmt(get(r, "omt", "converged"), "%s"),
             fmt(get(r, "omt", "newton_iterations"), "%d"), fmt(get(r, "omt", "max_rel_cell_error"), "%.1e"),
             fmt(get(r, "omt", "empty_cells"), "%d"), fmt(f.get("inverted_tets_after"), "%d"),
@@ -172,8 +189,7 @@ if len(methods) > 1:
         "%s: status | iters | max rel err | p95 \\|log vol\\| | angle std | map s" % m for m in methods) + " |"
     md += ["### Side by side", "", head, "|" + "---|" * (3 + 6 * len(methods))]
     by_key = {(r["shape"], r["size_name"], r["method"]): r for r in rows}
-    for shape in shapes:
-        for size_name in sizes:
+    for shape, size_name, aspect in dict.fromkeys((r["shape"], r["size_name"], r["aspect"]) for r in rows):
             cells = []
             for m in methods:
                 r = by_key.get((shape, size_name, m))
@@ -185,7 +201,7 @@ if len(methods) > 1:
                     fmt(get(r, "omt", "max_rel_cell_error"), "%.1e"),
                     fmt(get(r, "map", "p95_abs_log_volume_ratio"), "%.3f"), fmt(angle_std(r), "%.3f"),
                     r["wall_seconds"]))
-            md.append("| %s | %s | %s | %s |" % (shape, size_name, SHAPES[shape][0], " | ".join(cells)))
+            md.append("| %s | %s | %s | %s |" % (shape, size_name, aspect, " | ".join(cells)))
     md.append("")
 table = os.path.join(args.out, "stress.md")
 open(table, "w").write("\n".join(md))
