@@ -155,9 +155,12 @@ int run_map(const MapCommand& cmd) {
   const MeshFile input = load_checked_mesh(cmd.in, cmd.surface);
   BallMapResult r = volume_preserving_map(input.mesh, options, print_progress);
   const MapDistortion harmonic = map_distortion(r.source, r.harmonic.X);
+  // A map whose OMT did not converge is not repaired: it fails whatever the repair does, and the
+  // repair of a squeezed map can take minutes.
+  const bool repair_run = cmd.repair && r.omt.converged;
   FlipRepairReport repair;
   MapDistortion before_repair;
-  if (cmd.repair) {
+  if (repair_run) {
     before_repair = map_distortion(r.source, r.ball);
     repair = repair_flips(r.source, r.ball, r.boundary_vertices);
     print_repair(repair);
@@ -165,7 +168,7 @@ int run_map(const MapCommand& cmd) {
   const MapDistortion final_map = map_distortion(r.source, r.ball);
 
   // With --no-repair only OMT counts: the inverted tets are then what the user asked to see.
-  const bool repaired = !cmd.repair || (repair.inverted_after == 0 && repair.folded_after == 0);
+  const bool repaired = !repair_run || (repair.inverted_after == 0 && repair.folded_after == 0);
   const bool converged = r.omt.converged && repaired;
   std::string reason;
   std::optional<Fault> fault;
@@ -178,7 +181,8 @@ int run_map(const MapCommand& cmd) {
     s << " at max relative cell error " << r.omt.max_rel_error << " (tolerance " << cmd.tolerance << ")";
     if (!r.omt.converged) s << ", " << r.omt.empty_cells << " empty cells";
     if (repaired && (fault = omt_fault(r.omt, r.masses, input.mesh.V))) s << " (" << fault->text() << ")";
-    if (cmd.repair) {
+    if (cmd.repair && !repair_run) s << "; flip repair not run";
+    if (repair_run) {
       s << "; " << repair_left_text(repair);
       if (!repaired && (fault = first_repair_fault(repair, final_map.inverted, input.mesh.V, input.mesh.T,
                                                    input.index_base)))
@@ -200,7 +204,7 @@ int run_map(const MapCommand& cmd) {
       report["map"]["not_converged"] = reason;
       report["map"]["not_converged_at"] = fault ? fault->to_json() : nlohmann::json(nullptr);
     }
-    if (cmd.repair) {
+    if (repair_run) {
       report["map"]["flipfix"] = flipfix_to_json(repair);
       report["map"]["before_repair"] = {{"inverted_tets", before_repair.inverted_tets},
                                         {"volume_distortion", stats_to_json(before_repair.volume)},

@@ -178,11 +178,9 @@ lines = not_converged_lines(err)
 expect(code == 3 and len(lines) == 1 and example in lines[0] and "OMT stopped after 1 of 1 iterations" in lines[0]
        and "at max relative cell error %g (tolerance 1e-06), %d empty cells" % (somt.get("max_rel_cell_error", -1),
                                                                              somt.get("empty_cells", -1)) in lines[0]
-       and "flip repair left %d inverted tets and %d folded triangles" % (flip.get("inverted_tets_after", -1),
-                                                                          flip.get("folded_triangles_after", -1))
-       in lines[0] and " in input coordinates" in lines[0],
-       "map that did not converge: exit 3 and one line with the iterations, the cell error, what the repair left "
-       "and where: %d %s" % (code, err.strip()[-400:]))
+       and "; flip repair not run" in lines[0] and not flip and " in input coordinates" in lines[0],
+       "map that did not converge: exit 3 and one line with the iterations, the cell error and where, the repair "
+       "not run: %d %s" % (code, err.strip()[-400:]))
 expect(smap.get("converged") is False and somt.get("converged") is False and smap.get("not_converged", "-") in lines[0]
        and len((smap.get("not_converged_at") or {}).get("point", [])) == 3,
        "its report is written, with map.converged false, what was reached and where: %s" % smap.get("not_converged"))
