@@ -1,41 +1,50 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The volume-preserving map with the default start on the stress shapes (thin arms of aspect 4 to
-// 32, a tool's shaft, a hand): converged, no empty cell, no inverted tet or folded triangle after
-// the repair, the boundary on the sphere; and the paper's conformal start failing honestly.
+// 32, a tool's shaft, a hand) and the shared S models: converged, no empty cell, no inverted tet or
+// folded triangle after the repair, the boundary on the sphere; the conformal start failing honestly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <string>
+#include <vector>
 
+#include "ballmap/core/check.h"
 #include "ballmap/core/orientation.h"
 #include "ballmap/examples/shapes.h"
 #include "ballmap/flipfix/flip_repair.h"
+#include "ballmap/io/mesh_io.h"
 #include "ballmap/param/volume_param.h"
 
 using namespace ballmap;
 
 namespace {
 
+// The default map of mesh, then the flip repair: what the Done-when of the thin-parts issue asks.
+void expect_mapped_and_repaired(const TetMesh& mesh, const std::string& name) {
+  BallMapResult r = volume_preserving_map(mesh);
+  EXPECT_EQ(r.sphere.method, "progressive") << name;
+  EXPECT_EQ(r.sphere.folded_triangles, 0) << name;
+  ASSERT_TRUE(r.omt.converged) << name << ": OMT stopped after " << r.omt.iterations
+                               << " iterations at max relative cell error " << r.omt.max_rel_error;
+  EXPECT_LE(r.omt.max_rel_error, 1e-6) << name;
+  EXPECT_EQ(r.omt.empty_cells, 0) << name;
+  EXPECT_LE(r.omt.iterations, 20) << name;
+
+  const FlipRepairReport repair = repair_flips(r.source, r.ball, r.boundary_vertices);
+  EXPECT_EQ(repair.inverted_after, 0) << name;
+  EXPECT_EQ(repair.folded_after, 0) << name;
+  EXPECT_TRUE(inverted_tets(r.source.T, r.ball).empty()) << name;
+  double off_sphere = 0;
+  for (int v : r.boundary_vertices) off_sphere = std::max(off_sphere, std::abs(r.ball.row(v).norm() - 1));
+  EXPECT_LE(off_sphere, 1e-12) << name;
+}
+
 class StressMap : public testing::TestWithParam<std::string> {};
 
 TEST_P(StressMap, DefaultStartConvergesAndRepairsEveryFlip) {
-  const TetMesh mesh = make_example(GetParam());
-  BallMapResult r = volume_preserving_map(mesh);
-  EXPECT_EQ(r.sphere.method, "progressive");
-  EXPECT_EQ(r.sphere.folded_triangles, 0);
-  ASSERT_TRUE(r.omt.converged) << "OMT stopped after " << r.omt.iterations << " iterations at max relative cell error "
-                               << r.omt.max_rel_error;
-  EXPECT_LE(r.omt.max_rel_error, 1e-6);
-  EXPECT_EQ(r.omt.empty_cells, 0);
-  EXPECT_LE(r.omt.iterations, 20);
-
-  const FlipRepairReport repair = repair_flips(r.source, r.ball, r.boundary_vertices);
-  EXPECT_EQ(repair.inverted_after, 0);
-  EXPECT_EQ(repair.folded_after, 0);
-  EXPECT_TRUE(inverted_tets(r.source.T, r.ball).empty());
-  double off_sphere = 0;
-  for (int v : r.boundary_vertices) off_sphere = std::max(off_sphere, std::abs(r.ball.row(v).norm() - 1));
-  EXPECT_LE(off_sphere, 1e-12);
+  expect_mapped_and_repaired(make_example(GetParam()), GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, StressMap, testing::Values("arms4", "arms8", "arms16", "arms32", "tool", "hand"));
@@ -49,6 +58,21 @@ TEST(StressMapConformal, SqueezedArmsEndUnconvergedWithoutThrowing) {
   EXPECT_FALSE(r.omt.converged);
   EXPECT_GT(r.omt.empty_cells, 0);
   EXPECT_EQ(r.ball.rows(), r.source.V.rows());
+}
+
+TEST(StressMapSharedData, DefaultStartConvergesAndRepairsEveryFlipOfEverySmallModel) {
+  const std::filesystem::path dir = std::filesystem::path(BALLMAP_SHARED_DATA) / "tets";
+  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "shared data not found at " << dir;
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    if (entry.path().filename().string().ends_with("_S.mesh")) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  ASSERT_FALSE(files.empty());
+  for (const auto& path : files) {
+    MeshFile file = read_mesh(path.string());
+    check_mesh(file.mesh, path.string());
+    expect_mapped_and_repaired(file.mesh, path.filename().string());
+  }
 }
 
 }  // namespace
