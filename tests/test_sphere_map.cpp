@@ -12,11 +12,11 @@
 #include <Eigen/Dense>
 
 #include "ballmap/core/boundary.h"
-#include "ballmap/core/check.h"
 #include "ballmap/core/normalize.h"
 #include "ballmap/examples/shapes.h"
-#include "ballmap/io/mesh_io.h"
 #include "ballmap/param/sphere_map.h"
+
+#include "test_shared_models.h"
 
 using namespace ballmap;
 using Eigen::Vector3d;
@@ -259,22 +259,16 @@ TEST(SphereMap, RejectsSurfacesThatAreNotClosedGenusZero) {
 }
 
 TEST(SphereMapSharedData, FoldsNoTriangleOfAnySmallModel) {
-  const std::filesystem::path dir = std::filesystem::path(BALLMAP_SHARED_DATA) / "tets";
-  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "shared data not found at " << dir;
-  std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(dir))
-    if (entry.path().filename().string().ends_with("_S.mesh")) files.push_back(entry.path());
-  std::sort(files.begin(), files.end());
-  ASSERT_FALSE(files.empty());
-  for (const auto& path : files) {
-    MeshFile file = read_mesh(path.string());
-    check_mesh(file.mesh, path.string());
-    const SurfaceMesh surface = boundary_of(file.mesh);
+  if (!std::filesystem::is_directory(shared_tets_dir())) GTEST_SKIP() << "shared data not found at " << shared_tets_dir();
+  const auto meshes = shared_small_meshes();
+  ASSERT_FALSE(meshes.empty());
+  for (const auto& [name, mesh] : meshes) {
+    const SurfaceMesh surface = boundary_of(mesh);
     for (const SphereMethod method : {SphereMethod::Conformal, SphereMethod::Progressive}) {
       const SphereMapResult r = map_with(surface, method);
-      EXPECT_EQ(r.folded_triangles, 0) << path.filename() << " " << r.method;
-      EXPECT_LT((r.X.rowwise().norm().array() - 1).abs().maxCoeff(), 1e-12) << path.filename() << " " << r.method;
-      EXPECT_LT(centre_of_mass(surface, r.X).norm(), 1e-10) << path.filename() << " " << r.method;
+      EXPECT_EQ(r.folded_triangles, 0) << name << " " << r.method;
+      EXPECT_LT((r.X.rowwise().norm().array() - 1).abs().maxCoeff(), 1e-12) << name << " " << r.method;
+      EXPECT_LT(centre_of_mass(surface, r.X).norm(), 1e-10) << name << " " << r.method;
     }
   }
 }

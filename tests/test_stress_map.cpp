@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "ballmap/core/check.h"
 #include "ballmap/core/orientation.h"
 #include "ballmap/examples/shapes.h"
 #include "ballmap/flipfix/flip_repair.h"
-#include "ballmap/io/mesh_io.h"
 #include "ballmap/param/volume_param.h"
+
+#include "test_shared_models.h"
 
 using namespace ballmap;
 
@@ -61,18 +61,10 @@ TEST(StressMapConformal, SqueezedArmsEndUnconvergedWithoutThrowing) {
 }
 
 TEST(StressMapSharedData, DefaultStartConvergesAndRepairsEveryFlipOfEverySmallModel) {
-  const std::filesystem::path dir = std::filesystem::path(BALLMAP_SHARED_DATA) / "tets";
-  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "shared data not found at " << dir;
-  std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(dir))
-    if (entry.path().filename().string().ends_with("_S.mesh")) files.push_back(entry.path());
-  std::sort(files.begin(), files.end());
-  ASSERT_FALSE(files.empty());
-  for (const auto& path : files) {
-    MeshFile file = read_mesh(path.string());
-    check_mesh(file.mesh, path.string());
-    expect_mapped_and_repaired(file.mesh, path.filename().string());
-  }
+  if (!std::filesystem::is_directory(shared_tets_dir())) GTEST_SKIP() << "shared data not found at " << shared_tets_dir();
+  const auto meshes = shared_small_meshes();
+  ASSERT_FALSE(meshes.empty());
+  for (const auto& [name, mesh] : meshes) expect_mapped_and_repaired(mesh, name);
 }
 
 }  // namespace
