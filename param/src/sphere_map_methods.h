@@ -41,13 +41,15 @@ SphereIterate fold_free_polish(const SurfaceOperator& op, RowMatrixX3d X, double
 RowMatrixX3d punctured_conformal_map(const SurfaceOperator& op);
 
 // The progressive spherical embedding (Praun & Hoppe, "Spherical parametrization and remeshing",
-// ACM SIGGRAPH 2003): the surface is coarsened by half-edge collapses (shortest source edge first,
-// keeping the link condition) down to a tetrahedron, which is inscribed in S²; the collapses are
-// then undone in reverse order, each split vertex placed in its 1-ring without folding, relaxed
-// with its neighbours, and every vertex relaxed whenever the vertex count doubles. The relaxation
-// lowers the symmetric Dirichlet energy of the flat triangles on S² against the source triangles
-// (Smith & Schaefer, "Bijective parameterization with free boundaries", SIGGRAPH 2015; the source
-// scaled to area 4π), which is infinite on folded and flat triangles, so no step folds one and
+// ACM SIGGRAPH 2003): the surface is coarsened by half-edge collapses (the edge of least merged
+// vertex area first, keeping the link condition) down to a tetrahedron, which is inscribed in S²;
+// the collapses are then undone in reverse order, each split vertex placed in its 1-ring without
+// folding, relaxed with its neighbours, and every vertex relaxed whenever the vertex count doubles.
+// The relaxation lowers the symmetric Dirichlet energy of the flat triangles on S² against
+// reference triangles (Smith & Schaefer, "Bijective parameterization with free boundaries",
+// SIGGRAPH 2015): the source triangle's shape where it is well shaped, else equilateral, with the
+// area its vertices' collapsed areas give (the surface scaled to 4π); it uses op.V, op.F and op.mass.
+// The energy is infinite on folded and flat triangles, so no step folds one and
 // no triangle's area falls towards zero: unlike a harmonic map, a protrusion of length L and
 // radius r is not squeezed by a factor like e^(-L/r). Ends with Möbius centering when it folds
 // nothing. Returns #V by 3 unit vectors, fold-free (up to rounding in the orientation tests).

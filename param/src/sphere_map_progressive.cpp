@@ -165,18 +165,13 @@ double face_energy(const Vector3d& a, const Vector3d& b, const Vector3d& c, cons
 class ProgressiveEmbedding {
  public:
   explicit ProgressiveEmbedding(const SurfaceOperator& op)
-      : V_(op.V), n_(static_cast<int>(op.V.rows())), mass_(Eigen::VectorXd::Zero(n_)) {
+      : V_(op.V), n_(static_cast<int>(op.V.rows())), mass_(op.mass * (4 * std::numbers::pi / op.mass.sum())) {
     h_.F = op.F;
     h_.face_alive.assign(op.F.rows(), 1);
     h_.faces_of.resize(n_);
     for (int f = 0; f < op.F.rows(); ++f)
       for (int i = 0; i < 3; ++i) h_.faces_of[op.F(f, i)].push_back(f);
     h_.alive_vertices = n_;
-    for (int f = 0; f < op.F.rows(); ++f) {
-      const Vector3d A = V_.row(op.F(f, 0)), B = V_.row(op.F(f, 1)), C = V_.row(op.F(f, 2));
-      for (int i = 0; i < 3; ++i) mass_[op.F(f, i)] += (B - A).cross(C - A).norm() / 6;
-    }
-    mass_ *= 4 * std::numbers::pi / mass_.sum();  // the surface as large as the sphere
     X_.setZero(n_, 3);
   }
 
@@ -411,7 +406,7 @@ class ProgressiveEmbedding {
 
   RowMatrixX3d V_;
   int n_;
-  Eigen::VectorXd mass_;  // per vertex: its area and that of the vertices collapsed into it
+  Eigen::VectorXd mass_;  // per vertex: its area (the surface scaled to 4π) and that of the vertices collapsed into it
   Hierarchy h_;
   std::vector<Collapse> collapses_;
   RowMatrixX3d X_;
