@@ -15,6 +15,7 @@
 #include "ballmap/core/geometry.h"
 #include "ballmap/core/normalize.h"
 #include "ballmap/examples/shapes.h"
+#include "ballmap/io/implicit_mesher.h"
 #include "ballmap/param/omt.h"
 
 using namespace ballmap;
@@ -117,6 +118,24 @@ TEST(Omt, EllipsoidMeshVertices) {
   expect_solution(r10, A, 1e-10);
   EXPECT_LE(r10.iterations, r6.iterations + 2);
   expect_quadratic_tail(r10);
+}
+
+// A ball meshed from edge length 8e-4 at a point of its surface to 0.25 far from it (sizes 300:1,
+// masses over seven decades, the smallest on the sphere): converges with full Newton steps, the
+// small cells' masses as well as the big ones'. (A Newton direction solved to a Euclidean residual,
+// or a damping that watches the Euclidean norm, stalls here.)
+TEST(Omt, GradedMeshVerticesWithMassesOverSevenDecades) {
+  ImplicitMeshingOptions o;
+  const Vector3d spot(1, 0, 0);
+  o.size_field = [&](const Vector3d& x) { return std::min(0.25, 8e-4 + 0.3 * (x - spot).norm()); };
+  const TetMesh mesh = normalized(mesh_implicit(example_shape("ball"), o));
+  const RowMatrixX3d P = mesh.V / mesh.V.rowwise().norm().maxCoeff();
+  const VectorXd A = vertex_masses(mesh);
+  ASSERT_GT(A.maxCoeff() / A.minCoeff(), 1e7);
+  const OmtResult r6 = solve_checked(P, A);
+  expect_solution(r6, A, 1e-6);
+  EXPECT_LE(r6.iterations, 8);
+  for (std::size_t k = 1; k < r6.history.size(); ++k) EXPECT_EQ(r6.history[k].step, 1) << "iteration " << k;
 }
 
 TEST(Omt, VoronoiMassesConvergeAtTheStart) {

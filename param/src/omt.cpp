@@ -34,10 +34,15 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 constexpr double kBallVolume = 4 * std::numbers::pi / 3;
 
 // The smallest damped Newton step tried is 2^-kMaxExponent. Where a thin part of the solid is
-// squeezed by the harmonic map, its image points are ~1e-5 apart with cells ~1e-13, and the first
-// admissible steps are ~2^-24 (bunny, elephant, the starfish example); 2^-50 leaves room for that,
-// and below it the step is at the rounding level of the heights.
+// squeezed by the start, its image points are ~1e-5 apart with cells ~1e-13, and the first
+// admissible steps can be ~2^-24; 2^-50 leaves room for that, and below it the step is at the
+// rounding level of the heights.
 constexpr int kMaxExponent = 50;
+
+// A bound on the conjugate gradient steps of one Newton direction (incomplete-Cholesky preconditioned,
+// they take tens to a few hundred); if it is reached, the direction is used as it is and the damped
+// step decides.
+constexpr int kMaxCgSteps = 5000;
 
 // The first step tried is 2^kGrowth times the last accepted one (capped at 1).
 constexpr int kGrowth = 2;
@@ -174,22 +179,20 @@ bool evaluate(const RowMatrixX3d& P, const VectorXd& h, double floor, Diagram& d
   return true;
 }
 
-// The gradient w - A of eq. 26: its Euclidean norm (what the damping watches) and the relative
-// errors |w_u - A_u| / A_u (what the stopping test watches). Sequential sums: deterministic.
+// The gradient w - A of eq. 26 measured relative to the masses: max_u |w_u - A_u| / A_u (what the
+// damping and the stopping test watch) and its RMS over cells. Sequential sums: deterministic.
 struct Residual {
-  double norm = 0, max_rel = 0, rms_rel = 0;
+  double max_rel = 0, rms_rel = 0;
 };
 
 Residual residual(const VectorXd& w, const VectorXd& A) {
   Residual r;
   double rel2 = 0;
   for (int u = 0; u < w.size(); ++u) {
-    const double e = w[u] - A[u], rel = std::abs(e) / A[u];
-    r.norm += e * e;
+    const double rel = std::abs(w[u] - A[u]) / A[u];
     rel2 += rel * rel;
     r.max_rel = std::max(r.max_rel, rel);
   }
-  r.norm = std::sqrt(r.norm);
   r.rms_rel = std::sqrt(rel2 / static_cast<double>(w.size()));
   return r;
 }
@@ -255,23 +258,39 @@ void fix_gauge(SparseMatrix& lower) {
 
 // The Newton direction δh with H δh = w - A (Alg. 3), by conjugate gradients preconditioned with an
 // incomplete Cholesky factorization: for these 3-D graph Laplacians it is several times faster than
-// a complete sparse Cholesky factorization (CHOLMOD: ~4.5M nonzeros in L and 0.6 s for 20k sites,
-// against ~0.1 s here). The sites' own order (a mesh's, with its locality) beats AMD here.
-// The solve is inexact, to the relative residual η = min(10⁻⁴, 10⁻² max_rel_error): η proportional
-// to the residual keeps Newton's convergence quadratic (Dembo–Eisenstat–Steihaug 1982).
+// a complete sparse Cholesky factorization (whose factor fills in heavily). The sites' own order (a
+// mesh's, with its locality) beats AMD here.
+// The solve is inexact, and measured as the Newton iteration measures its residual, relative to
+// the masses: it stops when max_u |(H δh - (w - A))_u| / A_u <= η · max_rel_error with
+// η = min(10⁻⁴, 10⁻² max_rel_error); η proportional to the residual keeps Newton's convergence
+// quadratic (Dembo–Eisenstat–Steihaug 1982). A Euclidean stopping test would be ruled by the big
+// cells and leave the direction wrong by orders of magnitude on cells 10⁵ times smaller.
 VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorXd& A, double max_rel_error,
                           Work& work) {
   const Clock::time_point start = Clock::now();
   SparseMatrix H = hessian(P, d.cells);
   fix_gauge(H);
-  Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower,
-                           Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>>>
-      cg;
-  cg.setTolerance(std::min(1e-4, 1e-2 * max_rel_error));
-  cg.compute(H);
-  if (cg.info() != Eigen::Success)
+  const auto Hfull = H.selfadjointView<Eigen::Lower>();
+  Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>> preconditioner(H);
+  if (preconditioner.info() != Eigen::Success)
     throw std::runtime_error("semi_discrete_omt: the incomplete Cholesky factorization of the Hessian (eq. 27) failed");
-  VectorXd delta = cg.solve(VectorXd(d.volumes - A));
+  const VectorXd inverse_mass = A.cwiseInverse();
+  const double target = std::min(1e-4, 1e-2 * max_rel_error) * max_rel_error;
+  VectorXd delta = VectorXd::Zero(A.size());
+  VectorXd residual = d.volumes - A;
+  VectorXd z = preconditioner.solve(residual);
+  VectorXd p = z, Hp(A.size());
+  double rz = residual.dot(z);
+  for (int k = 0; k < kMaxCgSteps && residual.cwiseProduct(inverse_mass).cwiseAbs().maxCoeff() > target; ++k) {
+    Hp.noalias() = Hfull * p;
+    const double alpha = rz / p.dot(Hp);
+    delta += alpha * p;
+    residual -= alpha * Hp;
+    z = preconditioner.solve(residual);
+    const double rz_next = residual.dot(z);
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+  }
   work.solve_seconds += seconds_since(start);
   return delta;
 }
@@ -315,12 +334,12 @@ OmtIteration record(int iteration, double step, const Diagram& d, const Residual
 }
 
 // The trial iterate h - step·δh (centred), into `trial`: accepted if every mass stays >= ε₀ and the
-// residual norm drops to (1 - step/2)·‖w - A‖ or below; `rt` is then its residual.
+// relative residual drops to (1 - step/2)·max_u |w_u - A_u| / A_u or below; `rt` is then its residual.
 bool damped_step_accepted(const RowMatrixX3d& P, const VectorXd& A, const Diagram& current, const VectorXd& delta,
                           double step, double eps0, const Residual& r, Diagram& trial, Residual& rt, Work& work) {
   if (!evaluate(P, centred(current.heights - step * delta), eps0, trial, work)) return false;
   rt = residual(trial.volumes, A);
-  return rt.norm <= (1 - step / 2) * r.norm;
+  return rt.max_rel <= (1 - step / 2) * r.max_rel;
 }
 
 OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& options,
@@ -332,7 +351,12 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
   const bool startable = start(P, options, current, work);
 
   // Kitagawa–Mérigot–Thibert's damped Newton: every accepted iterate keeps all masses >= ε₀ and
-  // shrinks the residual by the factor (1 - step/2) at least. KMT take the largest acceptable step
+  // shrinks the residual by the factor (1 - step/2) at least. KMT state it for the Euclidean norm of
+  // w - A; their argument (w(h - τδ) - A = (1 - τ)(w - A) + O(τ²) along the Newton direction) holds
+  // in any norm, and we take the relative one that the stopping test uses. The Euclidean norm is
+  // ruled by the large cells and reaches their rounding level (~1e-13 for 10⁵ cells) while cells
+  // 10⁵ times smaller are still far from their tolerance; then no step passes it.
+  // KMT take the largest acceptable step
   // 2^-k, trying k = 0, 1, 2, ...; we search for it from k_g = the last accepted exponent - kGrowth
   // (0 at first): k_g itself, then k_g + 1, + 2, + 4, ... until a step is accepted, then by
   // bisection between that one and the last rejected. Where the acceptable steps are an interval
@@ -361,8 +385,15 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
         rejected = k;
       }
     };
-    for (int k = rejected + 1, increment = 1; exponent < 0 && rejected < kMaxExponent; k = rejected + increment, increment *= 2)
+    int below_cap = rejected;  // the last exponent rejected before the cap was tried
+    for (int k = rejected + 1, increment = 1; exponent < 0 && rejected < kMaxExponent; k = rejected + increment, increment *= 2) {
+      if (k >= kMaxExponent) below_cap = rejected;
       probe(std::min(k, kMaxExponent));
+    }
+    // In exact arithmetic every step below some τ* > 0 passes (KMT); in doubles the smallest steps'
+    // decrease is lost in rounding. If the doubling jumped over the acceptable steps to the cap, the
+    // largest of them lies between the last exponent rejected before the cap and the cap.
+    for (int k = below_cap + 1; exponent < 0 && k < kMaxExponent; ++k) probe(k);
     if (exponent < 0) break;
     while (exponent - rejected > 1) probe((rejected + exponent) / 2);
     last_exponent = exponent;

@@ -56,7 +56,8 @@ struct OmtResult {
 // rounding). Finds heights h with vol(W_u(h) ∩ D³) = A_u for every u (eq. 19) by the damped Newton
 // method of Kitagawa, Mérigot and Thibert (J. Eur. Math. Soc. 2019) on the convex energy of eq. 21
 // (gradient eq. 26, Hessian eq. 27), which converges globally, keeps every cell's mass above
-// ε₀ = ½ min(min_u w_u(h⁰), min_u A_u) and ends quadratically.
+// ε₀ = ½ min(min_u w_u(h⁰), min_u A_u) and ends quadratically. Its damping measures the residual
+// as the stopping test does, max_u |w_u - A_u| / A_u: each step 2^-k shrinks that by (1 - 2^-k/2).
 // The start h⁰ is options.initial_heights or Alg. 3's h_u = -|p_u|²/2. If some cell of it is empty
 // (points outside the ball whose Voronoi cells miss it, or a start that hides points), it becomes
 // h_u = -t |p_u|²/2 with t = 1 / max_u |p_u|: the Voronoi diagram of the points t p_u, all in the
