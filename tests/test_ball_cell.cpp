@@ -368,6 +368,36 @@ std::vector<std::vector<HalfSpace>> random_cells(int count, unsigned seed) {
 
 }  // namespace
 
+// A box of size ε at the sphere, [x0, 2] × [-ε, ε] × [-1.1ε, 1.1ε] with x0 = 1 - 1.3ε, in random
+// orientations: its volume ∫∫ (√(1 - y² - z²) - x0) dy dz and its sphere area ∫∫ dy dz / √(1 - y² - z²)
+// to a relative 1e-8 for ε down to 1e-4 (whose volume, ~1e-12, is 1e-16 of the ball's).
+TEST(BallCell, SmallCellAtTheSphereIsRelativelyAccurate) {
+  std::mt19937_64 rng(17);
+  for (double eps : {1e-2, 1e-3, 1e-4}) {
+    const double x0 = 1 - 1.3 * eps, a = eps, b = 1.1 * eps;
+    auto height = [&](double y, double z) {
+      const double rho2 = y * y + z * z;
+      return (1 - x0) - rho2 / (1 + std::sqrt(1 - rho2));
+    };
+    const double volume = integrate([&](double y) { return integrate([&](double z) { return height(y, z); }, -b, b); }, -a, a);
+    const double sphere = integrate(
+        [&](double y) { return integrate([&](double z) { return 1 / std::sqrt(1 - y * y - z * z); }, -b, b); }, -a, a);
+    for (int trial = 0; trial < 20; ++trial) {
+      const Eigen::Matrix3d R = rotation_to(random_unit(rng));
+      const Vector3d lo = R * Vector3d(x0, -a, -b), hi = R * Vector3d(2, a, b);
+      std::vector<HalfSpace> hs;
+      for (int axis = 0; axis < 3; ++axis) {
+        const Vector3d n = R.col(axis);
+        hs.push_back({n, n.dot(hi), 2 * axis});
+        hs.push_back({-n, -n.dot(lo), 2 * axis + 1});
+      }
+      const BallCell c = ball_cell(hs);
+      EXPECT_NEAR(c.volume / volume, 1, 1e-8) << "eps " << eps << ", trial " << trial;
+      EXPECT_NEAR(c.sphere_area / sphere, 1, 1e-8) << "eps " << eps << ", trial " << trial;
+    }
+  }
+}
+
 TEST(BallCell, RandomCellsMatchMonteCarlo) {
   const auto cells = random_cells(10, 7);
   const auto mc = monte_carlo(cells, 10'000'000, 11);

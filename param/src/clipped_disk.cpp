@@ -3,13 +3,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <utility>
+#include <vector>
 
 namespace ballmap::detail {
 
 namespace {
 
 using Eigen::Vector2d;
+
+// A G farther from the foot point than this times its perimeter (it spans under a degree) gets its
+// solid angle from a fan from its own boundary (see clipped_disk_integrals).
+constexpr double kFarFromFoot = 64;
 
 double cross(const Vector2d& p, const Vector2d& q) { return p.x() * q.y() - p.y() * q.x(); }
 
@@ -28,6 +35,26 @@ double triangle_solid_angle(const Vector2d& p, const Vector2d& q, double c, doub
   const double dot = p.dot(q) + h2;
   const double sum = dot >= 0 ? lp * lq + dot : (h2 * (p - q).squaredNorm() + c * c) / (lp * lq - dot);
   return 2 * std::atan2(c, h * (lp + lq) + sum);
+}
+
+// Solid angle of the triangle (a, p, q) of the plane seen from the viewpoint at height h over the
+// origin (Van Oosterom–Strackee with R = (y, h)); the triple product h (p - a)×(q - a) comes from
+// the edge vectors, so a small triangle far from the origin keeps its relative accuracy.
+double apex_triangle_solid_angle(const Vector2d& a, const Vector2d& p, const Vector2d& q, double h) {
+  const double h2 = h * h;
+  const double la = std::sqrt(a.squaredNorm() + h2), lp = std::sqrt(p.squaredNorm() + h2),
+               lq = std::sqrt(q.squaredNorm() + h2);
+  const double denominator = la * lp * lq + (a.dot(p) + h2) * lq + (a.dot(q) + h2) * lp + (p.dot(q) + h2) * la;
+  return 2 * std::atan2(h * cross(p - a, q - a), denominator);
+}
+
+// Solid angle of the circular segment between the chord p→q of the circle |y| = r and its arc of
+// angle θ (counter-clockwise), seen from height h with r² + h² = 1: the sector's (1 - h)θ less the
+// triangle (0, p, q), whose Van Oosterom–Strackee formula reduces with |p| = |q| = r to
+// tan(Ω/2) = k sin θ / (1 + k cos θ), k = (1 - h)/(1 + h).
+double segment_solid_angle(double theta, double h) {
+  const double k = (1 - h) / (1 + h);
+  return (1 - h) * theta - 2 * std::atan2(k * std::sin(theta), 1 + k * std::cos(theta));
 }
 
 // Parameters t_in < t_out of the part of the segment a + t e, t in [0, 1], inside the circle
@@ -52,7 +79,7 @@ bool inside_interval(const Vector2d& a, const Vector2d& e, double r, double& t_i
 // contain the origin), so each edge part outside the disk contributes the sector it subtends:
 // area r²Δθ/2, polar moment r⁴Δθ/4, solid angle (1 - h/√(h² + r²))Δθ = (1 - h)Δθ.
 struct FanSums {
-  double twice_area = 0, twelve_polar = 0, triangle_solid = 0, arc_angle = 0;
+  double twice_area = 0, twelve_polar = 0, triangle_solid = 0;
 
   // c = p×q = (signed distance of the line from the origin) × |q - p|.
   double add_fan(const Vector2d& p, const Vector2d& q, double offset) {
@@ -64,8 +91,56 @@ struct FanSums {
   void add_segment(const Vector2d& p, const Vector2d& q, double offset, double h) {
     triangle_solid += triangle_solid_angle(p, q, add_fan(p, q, offset), h);
   }
-  void add_arc(const Vector2d& p, const Vector2d& q) { arc_angle += std::atan2(cross(p, q), p.dot(q)); }
 };
+
+// The signed angle from p to q seen from the origin, in (-π, π]; q - p is exact when p and q are
+// close (Sterbenz), so a small angle between vectors of length ~1 keeps its relative accuracy.
+double angle_between(const Vector2d& p, const Vector2d& q) { return std::atan2(cross(p, q - p), p.dot(q)); }
+
+// A piece of the polygon's boundary: inside the disk (a chord of ∂G) or outside it.
+struct BoundaryPiece {
+  Vector2d from, to;
+  bool chord;
+};
+
+// ∂G's arcs: each runs between the point where ∂G leaves the circle and the point where it comes
+// back, and subtends the angle of the polygon's path outside the disk between them. Summed piece by
+// piece, that angle carries each piece's rounding (vectors of length ~1 subtending small angles);
+// it is taken instead from the run's two ends, on the branch the sum selects.
+// Calls arc(from, to, θ) for each arc and chord(from, to) for each chord, in order along ∂G;
+// returns false if ∂G has no chord (G is empty or the whole disk: then the pieces' angles sum to
+// 0 or 2π).
+template <class Arc, class Chord>
+bool walk_boundary(std::span<const BoundaryPiece> pieces, Arc&& arc, Chord&& chord) {
+  const std::size_t n = pieces.size();
+  std::size_t start = n;  // a chord that follows an outside piece, else any chord
+  for (std::size_t k = 0; k < n; ++k)
+    if (pieces[k].chord) {
+      if (start == n) start = k;
+      if (!pieces[(k + n - 1) % n].chord) {
+        start = k;
+        break;
+      }
+    }
+  if (start == n) return false;
+  for (std::size_t m = 0; m < n;) {
+    const BoundaryPiece& first = pieces[(start + m) % n];
+    if (first.chord) {
+      chord(first.from, first.to);
+      ++m;
+      continue;
+    }
+    double sum = 0;
+    Vector2d to = first.to;
+    for (; m < n && !pieces[(start + m) % n].chord; ++m) {
+      sum += angle_between(pieces[(start + m) % n].from, pieces[(start + m) % n].to);
+      to = pieces[(start + m) % n].to;
+    }
+    const double direct = angle_between(first.from, to);
+    arc(first.from, to, direct + 2 * std::numbers::pi * std::round((sum - direct) / (2 * std::numbers::pi)));
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -92,6 +167,10 @@ DiskIntegrals polygon_integrals(std::span<const Vector2d> polygon, std::span<con
 DiskIntegrals clipped_disk_integrals(std::span<const Vector2d> polygon, std::span<const double> edge_offset,
                                      double r, double h) {
   FanSums sums;
+  thread_local std::vector<BoundaryPiece> pieces;
+  pieces.clear();
+  // G's perimeter, and the largest distance by which the foot point lies outside a chord's line.
+  double perimeter = 0, outside = 0;
   const std::size_t n = polygon.size();
   for (std::size_t k = 0; k < n; ++k) {
     const Vector2d& a = polygon[k];
@@ -99,20 +178,60 @@ DiskIntegrals clipped_disk_integrals(std::span<const Vector2d> polygon, std::spa
     const Vector2d e = b - a;
     double t_in, t_out;
     if (!inside_interval(a, e, r, t_in, t_out)) {
-      sums.add_arc(a, b);
+      pieces.push_back({a, b, false});
       continue;
     }
     const Vector2d p = t_in > 0 ? Vector2d(a + t_in * e) : a;
     const Vector2d q = t_out < 1 ? Vector2d(a + t_out * e) : b;
-    if (t_in > 0) sums.add_arc(a, p);
+    if (t_in > 0) pieces.push_back({a, p, false});
     sums.add_segment(p, q, edge_offset[k], h);
-    if (t_out < 1) sums.add_arc(q, b);
+    pieces.push_back({p, q, true});
+    if (t_out < 1) pieces.push_back({q, b, false});
+    perimeter += (q - p).norm();
+    outside = std::max(outside, -(std::isnan(edge_offset[k]) ? cross(a, b) / e.norm() : edge_offset[k]));
   }
+  double arcs = 0;
+  bool has_arc = false;
+  const bool has_chord = walk_boundary(
+      pieces,
+      [&](const Vector2d&, const Vector2d&, double theta) {
+        arcs += theta;
+        perimeter += r * std::abs(theta);
+        has_arc = true;
+      },
+      [](const Vector2d&, const Vector2d&) {});
+  if (!has_chord)
+    for (const BoundaryPiece& piece : pieces) arcs += angle_between(piece.from, piece.to);
   const double r2 = r * r;
   DiskIntegrals g;
-  g.area = sums.twice_area / 2 + r2 * sums.arc_angle / 2;
-  g.polar_moment = sums.twelve_polar / 12 + r2 * r2 * sums.arc_angle / 4;
-  g.solid_angle = sums.triangle_solid + (1 - h) * sums.arc_angle;
+  g.area = sums.twice_area / 2 + r2 * arcs / 2;
+  g.polar_moment = sums.twelve_polar / 12 + r2 * r2 * arcs / 4;
+  g.solid_angle = sums.triangle_solid + (1 - h) * arcs;
+  // The fans from the foot point span angles as large as G's distance from it, and carry the
+  // rounding of G's unit-size coordinates: ~1e-16 absolute, as much as the whole solid angle of a
+  // side facet of a cell 10⁻⁴ across at the sphere (~1e-12). For a G that reaches the circle far
+  // from the foot point, the fan from the point of ∂G nearest the foot point (which does not depend
+  // on the plane's frame, so two cells sharing the facet take the same) keeps every piece as small
+  // as G. Elsewhere the fans from the foot point stay: their edge offsets keep the jump across a
+  // chord through the foot point exact, and a facet that two cells share gets the same solid angle
+  // from both where their vertices carry more rounding than their planes (many planes nearly
+  // through a point).
+  if (has_arc && outside > kFarFromFoot * perimeter) {
+    Vector2d apex = Vector2d::Zero();
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const BoundaryPiece& piece : pieces)
+      if (piece.chord)
+        for (const Vector2d& y : {piece.from, piece.to})
+          if (y.squaredNorm() < nearest) nearest = y.squaredNorm(), apex = y;
+    double fan = 0;
+    walk_boundary(
+        pieces,
+        [&](const Vector2d& p, const Vector2d& q, double theta) {
+          fan += apex_triangle_solid_angle(apex, p, q, h) + segment_solid_angle(theta, h);
+        },
+        [&](const Vector2d& p, const Vector2d& q) { fan += apex_triangle_solid_angle(apex, p, q, h); });
+    g.solid_angle = fan;
+  }
   return g;
 }
 

@@ -50,7 +50,8 @@ struct BallCell {
 // with n = 0 is all of space when b >= 0 and empty otherwise.
 //
 // Accuracy: errors are absolute, ~1e-15 relative to the ball (a sliver's volume is accurate to
-// that, not relatively). Two tolerances: a plane within 1e-13 of the origin is taken through it,
+// that, not relatively), except that a small cell at the sphere keeps its relative accuracy: a
+// cell 10⁻⁴ across (volume ~1e-12) to ~1e-8. Two tolerances: a plane within 1e-13 of the origin is taken through it,
 // and a vertex within ~1e-13 of a cutting plane counts as on it, so features thinner than that
 // (e.g. a wedge between planes at an angle below ~1e-13) collapse; the volume stays right to
 // ~1e-13, their facet areas may not.
