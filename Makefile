@@ -5,7 +5,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps test-deps configure build demo test bench bench-stress clean
+.PHONY: all deps test-deps configure build demo test bench bench-stress bench-mfem clean
 
 all: build
 
@@ -41,6 +41,18 @@ STRESS_MODELS ?= ../shared/data/tets/*_L.mesh
 bench-stress: build
 	@/usr/bin/python3 bench/stress_bench.py $(BUILD)/app/ballmap out/bench --methods $(STRESS_METHODS) \
 		--models '$(STRESS_MODELS)'
+
+# MFEM reads the L models' fits as ballmap fitted them: a build with the MFEM oracle (tests/mfem; a
+# serial MFEM install, MFEM_DIR=<prefix>) maps and fits each model of STRESS_MODELS and checks its
+# MFEM file against the G+Smo XML, with det J after two uniform refinements in MFEM.
+MFEM_DIR ?=
+MFEM_BUILD ?= build-mfem
+bench-mfem: deps
+	@test -n "$(MFEM_DIR)" || { echo "make bench-mfem: give MFEM_DIR=<install prefix of a serial MFEM>"; exit 2; }
+	@cmake -S . -B $(MFEM_BUILD) -DCMAKE_BUILD_TYPE=Release -DBALLMAP_MFEM_DIR=$(MFEM_DIR) > /dev/null
+	@cmake --build $(MFEM_BUILD) -j $(JOBS) --target ballmap ballmap_mfem_check
+	@/usr/bin/python3 bench/mfem_check.py $(MFEM_BUILD)/app/ballmap $(MFEM_BUILD)/tests/mfem/ballmap_mfem_check \
+		out/bench/mfem $(STRESS_MODELS)
 
 clean:
 	rm -rf $(BUILD) out
