@@ -170,6 +170,32 @@ TEST(Omt, CubeCornersGiveOctants) {
   }
 }
 
+// Sites all in one plane (a regular triangulation of dimension 2): 4 at the corners of a square
+// centred at 0 give the 4 quarter-ball wedges (volume π/3, centroid 3√2/8 along the corner's
+// direction), from unequal start heights too; 2 sites give the two half-balls.
+TEST(Omt, CoplanarSitesGiveWedges) {
+  RowMatrixX3d P(4, 3);
+  P << 0.3, 0.3, 0, -0.3, 0.3, 0, -0.3, -0.3, 0, 0.3, -0.3, 0;
+  OmtOptions options;
+  options.tolerance = 1e-12;
+  options.initial_heights = VectorXd::LinSpaced(4, 0, 0.05);
+  const OmtResult r = solve_checked(P, VectorXd::Ones(4), options);
+  ASSERT_TRUE(r.converged);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(r.volumes[k], kPi / 3, 1e-12);
+    const Vector3d direction = P.row(k).transpose().normalized();
+    EXPECT_LE((r.centroids.row(k).transpose() - 3 * std::sqrt(2.0) / 8 * direction).norm(), 1e-10);
+  }
+  RowMatrixX3d Q(2, 3);
+  Q << 0.5, 0, 0, -0.5, 0, 0;
+  const OmtResult half = solve_checked(Q, VectorXd::Ones(2));
+  ASSERT_TRUE(half.converged);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(half.volumes[k], 2 * kPi / 3, 1e-13);
+    EXPECT_NEAR(half.centroids(k, 0), k == 0 ? 3.0 / 8 : -3.0 / 8, 1e-13);
+  }
+}
+
 // The same octants reached from unequal start heights: Newton has to move.
 TEST(Omt, CubeCornersFromAnUnequalStart) {
   RowMatrixX3d P(8, 3);

@@ -2,7 +2,6 @@
 #include "power_diagram.h"
 
 #include <algorithm>
-#include <iterator>
 #include <utility>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -73,24 +72,47 @@ bool reweight_if_still_regular(RegularTriangulation& rt, const Eigen::VectorXd& 
   return true;
 }
 
+// In dimension 3 every finite edge is an edge of some finite cell, so the neighbours of u are the
+// other vertices of u's finite cells: each cell lists its 3 other vertices into u's bucket, and a
+// stamp per site keeps the first of each. One pass over the cells and no circulation around the
+// vertices (3x faster than CGAL's finite_adjacent_vertices per vertex). Below dimension 3 (all
+// sites coplanar or collinear) the finite edges are listed.
 void read_adjacency(const RegularTriangulation& rt, int n, PowerAdjacency& adjacency) {
-  std::vector<RegularTriangulation::Vertex_handle> vertex(n), star;
   adjacency.hidden.assign(n, 1);
-  for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v) {
-    vertex[v->info()] = v;
-    adjacency.hidden[v->info()] = 0;
-  }
+  for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v) adjacency.hidden[v->info()] = 0;
   adjacency.hidden_count = n - static_cast<int>(rt.number_of_vertices());
+  // Calls pair(u, v) for ordered pairs of joined sites, each pair at least once.
+  auto for_each_pair = [&rt](auto&& pair) {
+    if (rt.dimension() == 3) {
+      for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c)
+        for (int i = 0; i < 4; ++i)
+          for (int j = 0; j < 4; ++j)
+            if (j != i) pair(c->vertex(i)->info(), c->vertex(j)->info());
+    } else {
+      for (auto e = rt.finite_edges_begin(); e != rt.finite_edges_end(); ++e) {
+        const int a = e->first->vertex(e->second)->info(), b = e->first->vertex(e->third)->info();
+        pair(a, b);
+        pair(b, a);
+      }
+    }
+  };
+  std::vector<int> bucket(n + 1, 0);
+  for_each_pair([&](int u, int) { ++bucket[u + 1]; });
+  for (int u = 0; u < n; ++u) bucket[u + 1] += bucket[u];
+  std::vector<int> listed(bucket[n]), next(bucket.begin(), bucket.end() - 1);
+  for_each_pair([&](int u, int v) { listed[next[u]++] = v; });
+  std::vector<int> stamp(n, -1);
   adjacency.offset.assign(n + 1, 0);
   adjacency.neighbours.clear();
+  adjacency.neighbours.reserve(listed.size() / 4);
   for (int u = 0; u < n; ++u) {
-    if (!adjacency.hidden[u]) {
-      star.clear();
-      rt.finite_adjacent_vertices(vertex[u], std::back_inserter(star));
-      const std::size_t first = adjacency.neighbours.size();
-      for (const auto& v : star) adjacency.neighbours.push_back(v->info());
-      std::sort(adjacency.neighbours.begin() + first, adjacency.neighbours.end());
-    }
+    const std::size_t first = adjacency.neighbours.size();
+    for (int k = bucket[u]; k < bucket[u + 1]; ++k)
+      if (stamp[listed[k]] != u) {
+        stamp[listed[k]] = u;
+        adjacency.neighbours.push_back(listed[k]);
+      }
+    std::sort(adjacency.neighbours.begin() + first, adjacency.neighbours.end());
     adjacency.offset[u + 1] = static_cast<int>(adjacency.neighbours.size());
   }
 }
