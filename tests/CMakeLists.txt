@@ -38,6 +38,7 @@ ballmap_test(test_omt test_omt.cpp)
 ballmap_test(test_volume_param test_volume_param.cpp)
 ballmap_test(test_flipfix test_flipfix.cpp)
 target_link_libraries(test_volume_param PRIVATE TBB::tbb)
+target_link_libraries(test_flipfix PRIVATE TBB::tbb)
 ballmap_test(test_svg_histogram_morph test_svg_histogram_morph.cpp)
 
 # B-spline volumes (fit/).

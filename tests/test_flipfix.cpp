@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <tbb/global_control.h>
 
 #include "ballmap/core/boundary.h"
 #include "ballmap/core/geometry.h"
@@ -240,6 +241,47 @@ TEST(FlipFix, EnergyGradientMatchesFiniteDifferences) {
     minus[i] -= step;
     const double fd = (energy.evaluate(plus.data(), nullptr) - energy.evaluate(minus.data(), nullptr)) / (2 * step);
     EXPECT_NEAR(grad[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "parameter " << i;
+  }
+}
+
+// A region of more tets than are evaluated on one thread: its energy and gradient are the same bits
+// on 1 and 2 threads, and the gradient matches finite differences.
+TEST(FlipFix, LargeRegionEnergyIsTheSameOnAnyNumberOfThreads) {
+  const BallCase c = ball_case(12);
+  RowMatrixX3d X = c.ball;
+  shake(c, X, Eigen::Vector3d::Zero(), 0.5, 0.8 * c.h, 3);
+  const int nv = c.source.num_vertices();
+  const RingRegion region = ring_region(vertex_graph(c.source.T, nv), {0}, nv);
+  const RegionGeometry g = region_geometry(
+      c.source, std::cbrt(4 * std::numbers::pi / 3 / total_volume(c.source)), target_volumes(c.source),
+      floors(c, 1e-3), X, boundary_flags(c), region, vertex_tets(c.source.T, nv), c.F, vertex_faces(c.F, nv));
+  ASSERT_GT(g.tets.size(), 8192u);
+  std::vector<double> x(3 * g.num_free);
+  for (int i = 0; i < g.num_free; ++i)
+    for (int k = 0; k < 3; ++k) x[3 * i + k] = X(g.vertex[i], k);
+  const UntanglingEnergy energy(g, 0.8, 0.1);
+  auto evaluate = [&](int threads, std::vector<double>& grad, UntanglingEnergy::MinDet& m) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    grad.assign(x.size(), 0);
+    const double e = energy.evaluate(x.data(), grad.data());
+    m = energy.min_det(x.data());
+    return e;
+  };
+  std::vector<double> grad1, grad2;
+  UntanglingEnergy::MinDet m1, m2;
+  const double e1 = evaluate(1, grad1, m1), e2 = evaluate(2, grad2, m2);
+  EXPECT_LT(m1.tet, 0.0);
+  EXPECT_EQ(std::memcmp(&e1, &e2, sizeof e1), 0);
+  EXPECT_EQ(std::memcmp(grad1.data(), grad2.data(), sizeof(double) * grad1.size()), 0);
+  EXPECT_EQ(m1.tet, m2.tet);
+  EXPECT_EQ(m1.margin, m2.margin);
+  for (std::size_t i = 0; i < x.size(); i += x.size() / 7) {
+    const double step = 1e-7;
+    std::vector<double> plus = x, minus = x;
+    plus[i] += step;
+    minus[i] -= step;
+    const double fd = (energy.evaluate(plus.data(), nullptr) - energy.evaluate(minus.data(), nullptr)) / (2 * step);
+    EXPECT_NEAR(grad1[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "parameter " << i;
   }
 }
 

@@ -45,6 +45,14 @@ std::vector<int> ring_schedule(const FlipRepairOptions& options, int num_vertice
   return rings;
 }
 
+// FlipRepairOptions::work_limit scaled to the mesh: as given up to kWorkLimitTets tets, in
+// proportion above.
+constexpr long kWorkLimitTets = 100'000;
+long scaled_work_limit(long work_limit, long num_tets) {
+  if (num_tets <= kWorkLimitTets) return work_limit;
+  return static_cast<long>(static_cast<double>(work_limit) * static_cast<double>(num_tets) / kWorkLimitTets);
+}
+
 bool in_ball(const Eigen::Vector3d& x, bool on_sphere) {
   return on_sphere ? std::abs(x.norm() - 1) <= kSphereTolerance : x.squaredNorm() <= 1;
 }
@@ -70,6 +78,7 @@ bool region_certified(const RegionGeometry& g, const RowMatrixX4i& T, const RowM
 struct RepairContext {
   const TetMesh& source;
   const FlipRepairOptions& options;
+  long work_limit;
   Eigen::VectorXd target;
   double reference_scale;
   std::vector<char> on_sphere;
@@ -96,7 +105,7 @@ RegionOutcome repair_region(const RepairContext& ctx, const RingRegion& region, 
   const std::vector<double> before = x;
   UntangleOptions options;
   options.theta = ctx.options.theta;
-  options.work_limit = ctx.options.work_limit - work;
+  options.work_limit = ctx.work_limit - work;
   work += untangle(g, x, options).work;
   auto write = [&](const std::vector<double>& p) {
     for (int i = 0; i < g.num_free; ++i)
@@ -145,7 +154,7 @@ FlipRepairReport repair_flips(const TetMesh& source, RowMatrixX3d& ball, const s
     throw std::invalid_argument("repair_flips: the ball image has " + std::to_string(ball.rows()) +
                                 " rows, the source mesh " + std::to_string(nv) + " vertices");
   if (!(options.delta >= 0)) throw std::invalid_argument("repair_flips: delta must be >= 0");
-  RepairContext ctx{source, options, target_volumes(source), 0, sphere_flags(nv, boundary_vertices), {},
+  RepairContext ctx{source, options, scaled_work_limit(options.work_limit, source.num_tets()), target_volumes(source), 0, sphere_flags(nv, boundary_vertices), {},
                     boundary_faces(source.T), {}, {}, {}};
   ctx.det_floor = det_floors(source.T, ctx.on_sphere, options.delta);
   ctx.reference_scale = std::cbrt((4.0 * std::numbers::pi / 3.0) / total_volume(source));
@@ -165,12 +174,12 @@ FlipRepairReport repair_flips(const TetMesh& source, RowMatrixX3d& ball, const s
     report.clusters = static_cast<int>(pending.size());
     std::vector<char> freed(nv, 0), repaired_tet(source.num_tets(), 0);
     for (int rings : ring_schedule(options, nv)) {
-      if (pending.empty() || report.work >= options.work_limit) break;
+      if (pending.empty() || report.work >= ctx.work_limit) break;
       report.max_rings_used = rings;
       std::vector<std::vector<int>> failed;
       bool failed_region_can_grow = false;
       for (SeededRegion& r : merged_regions(ctx.graph, pending, rings, nv)) {
-        const RegionOutcome outcome = report.work < options.work_limit
+        const RegionOutcome outcome = report.work < ctx.work_limit
                                           ? repair_region(ctx, r.region, report.work, ball, freed, repaired_tet)
                                           : RegionOutcome::kFailed;
         report.regions_solved += outcome == RegionOutcome::kRepaired;

@@ -21,8 +21,10 @@ struct FlipRepairOptions {
                                   // volume distortion than before (p95 |log ratio| 0.87-0.99x of the
                                   // unrepaired map on the L models; 0.5 gave 1.01-1.58x, 0.9 failed
                                   // fandisk_L within the work limit)
-  // Tets and triangles evaluated by the untangling (UntanglingEnergy::work) in the whole repair;
-  // what is left when it runs out is reported. The L models use at most 2.9·10⁸ (fandisk).
+  // Tets and triangles evaluated by the untangling (UntanglingEnergy::work) in the whole repair,
+  // for a mesh of up to 10⁵ tets; a larger mesh gets work_limit · #T / 10⁵ (its clusters of defects
+  // are larger, and so is the work per tet of their regions). What is left when it runs out is
+  // reported.
   long work_limit = 1'000'000'000;
 };
 

@@ -3,6 +3,10 @@
 // code" (ACM TOG 2021), over one repair region, with a barrier on the sphere's triangles.
 #pragma once
 
+#include <vector>
+
+#include <Eigen/StdVector>
+
 #include "ballmap/core/foldover_free.h"  // chi, foldover_free_energy
 #include "ballmap/flipfix/region.h"
 
@@ -17,8 +21,7 @@ namespace ballmap {
 // det is positive. x: 3 num_free free vertex coordinates of region.
 class UntanglingEnergy {
  public:
-  UntanglingEnergy(const RegionGeometry& region, double theta, double eps)
-      : region_(region), theta_(theta), eps_(eps) {}
+  UntanglingEnergy(const RegionGeometry& region, double theta, double eps);
 
   int num_parameters() const { return 3 * region_.num_free; }
 
@@ -42,6 +45,12 @@ class UntanglingEnergy {
   const RegionGeometry& region_;
   double theta_, eps_;
   mutable long work_ = 0;
+  // The tet corners at each free vertex, in tet order (t * 4 + i for corner i of tet t): free vertex
+  // j has corner_[corner_offset_[j] .. corner_offset_[j + 1]).
+  std::vector<int> corner_offset_, corner_;
+  // Per-tet scratch of evaluate and min_det (their terms, computed in parallel, summed in order).
+  mutable std::vector<double> tet_energy_;
+  mutable std::vector<Eigen::Matrix<double, 3, 4>, Eigen::aligned_allocator<Eigen::Matrix<double, 3, 4>>> tet_gradient_;
 };
 
 }  // namespace ballmap
