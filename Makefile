@@ -1,11 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # ballmap: `make demo` and `make test` install missing Debian packages, configure,
-# build and run; `make bench` runs the model benchmarks on ../shared/data and the stress shapes.
+# build and run; `make bench` runs the model benchmarks on ../shared/data, the stress shapes and the
+# 1M-tet bunny.
 BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps test-deps configure build demo test bench bench-stress bench-mfem clean
+.PHONY: all deps test-deps bench-deps configure build demo test bench bench-stress bench-xl bench-mfem clean
 
 all: build
 
@@ -14,6 +15,9 @@ deps:
 
 test-deps:
 	@scripts/deps.sh test
+
+bench-deps:
+	@scripts/deps.sh bench
 
 configure:
 	@mkdir -p $(BUILD)
@@ -33,6 +37,7 @@ bench: build
 	@/usr/bin/python3 bench/map_bench.py $(BUILD)/app/ballmap ../shared/data out/bench
 	@$(BUILD)/bench/bench_ball_cell
 	@$(MAKE) --no-print-directory bench-stress
+	@$(MAKE) --no-print-directory bench-xl
 
 # The stress shapes with thin parts at S and L sizes and the tet meshes of STRESS_MODELS (a glob), each
 # mapped with every sphere method in STRESS_METHODS, side by side.
@@ -41,6 +46,11 @@ STRESS_MODELS ?= ../shared/data/tets/*_L.mesh
 bench-stress: build
 	@/usr/bin/python3 bench/stress_bench.py $(BUILD)/app/ballmap out/bench --methods $(STRESS_METHODS) \
 		--models '$(STRESS_MODELS)'
+
+# The shared bunny at ~1M tets (TetGen, ../shared/data/make_xl.sh), mapped with the defaults: time, peak
+# memory and the verdict into out/bench/xl.md.
+bench-xl: build bench-deps
+	@/usr/bin/python3 bench/xl_bench.py $(BUILD)/app/ballmap ../shared/data out/bench/xl
 
 # MFEM reads the L models' fits as ballmap fitted them: a build with the MFEM oracle (tests/mfem; a
 # serial MFEM install, MFEM_DIR=<prefix>) maps and fits each model of STRESS_MODELS and checks its
