@@ -28,8 +28,8 @@ constexpr int kMaxLbfgsIterations = 100;  // per solve: the check grids are eval
 // length goes with 1/L for a model of size L (E does not depend on the units) and grows with the
 // barrier's steepness near a collapsing element, while the room to the barrier goes with L. Each
 // failed trial shortens the step by a factor between 0.6 and 10⁻³, and after 20 the solve ended
-// where it started: the surface pass on the bump scaled by 10⁻⁶ (test_surface_fit), the
-// elephant's surface pass with two element rings at its 8th solve, with 10x its weight at its first.
+// where it started (the surface pass on the bump scaled by 10⁻⁶ in test_surface_fit, and on a
+// limbed model's steep spots).
 constexpr int kLineSearchTrials = 60;
 
 constexpr double kTheta = 0.8;

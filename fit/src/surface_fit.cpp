@@ -271,8 +271,8 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
   SplineSurfaceFitResult r =
       surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, nullptr, {}, nullptr);
   // Regional passes: one L-BFGS over the whole boundary takes steps no longer than its stiffest
-  // spot allows, so where spots far apart need to move, each moves slowly (the elephant's max
-  // point moved 3.43 -> 3.16 % in the whole pass, 3.43 -> 2.32 % in a pass over its region only).
+  // spot allows, so where spots far apart need to move, each moves slowly; a pass over one
+  // spot's region moves it farther.
   for (int k = 0; k < kMaxRegions && regions_above > 0 && r.free_control_points > 0; ++k) {
     const BoundaryError e = spline_boundary_error(fit, surface, diagonal);
     if (e.max_rel <= regions_above) break;

@@ -59,7 +59,7 @@ constexpr double kBarrierEps = 0;
 // ε of the first solve, as in Garanzha et al.'s 3D code: det J is relative to the target
 // volume, so ε = 1 is the scale of a good tet. (Their 2D listing's ε = 0.2 |min(D_min, 0)| is
 // tiny when the worst det is barely negative, e.g. a tet inscribed in the sphere, and then
-// L-BFGS stalls on the stiff energy: lion_vase_L kept 2 inverted tets that way.)
+// L-BFGS stalls on the stiff energy and leaves the tet inverted.)
 constexpr double kInitialEps = 1;
 
 // The faster schedule: the smaller of Garanzha et al.'s rule (garanzha_eps, D_min the smallest det

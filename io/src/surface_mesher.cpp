@@ -318,8 +318,8 @@ void check_no_self_intersections(const std::string& path, const Soup& soup, cons
 // paper's models and fast enough for every later stage.
 constexpr int kAutomaticVertices = 4000;
 // A Mesh_3 mesh holds about R³ of volume per vertex, R its cell and facet radius bound, so n
-// vertices in volume V need R = (V / n)^(1/3). Measured: 1.2·R³ on the unit ball (the implicit
-// example, 2.3k vertices), 0.98·R³ on fandisk, 0.82·R³ on the bunny, at 4000 vertices wanted: the
+// vertices in volume V need R = (V / n)^(1/3). Measured, 0.8–1.2·R³ per vertex at 4000 vertices
+// wanted (the unit ball and two scanned models): the
 // larger the share of boundary vertices (which have half a ball of tets) and the more the surface
 // needs refining to follow the input, the less volume per vertex. In terms of the mean edge
 // a = 1.3·R (see kMeanEdgePerRadiusBound): a ≈ (2.2·V / n)^(1/3), while six regular tets (the

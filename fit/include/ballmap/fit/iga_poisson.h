@@ -61,7 +61,7 @@ struct PoissonSolverOptions {
   // PCG 4–7 s and 0.4 GB; CHOLMOD is faster only on a few thousand.
   int direct_max_free = 20000;
   double cg_tolerance = 1e-12;
-  int cg_max_iterations = 1000;  // std::runtime_error beyond (a folded fit, elephant_L: ~300)
+  int cg_max_iterations = 1000;  // std::runtime_error beyond (a folded fit; valid fits need a few hundred)
   int smoothing_steps = 1;      // Gauss–Seidel sweeps before and after the coarse correction
 };
 

@@ -42,9 +42,8 @@ struct JacobianCertificate {
 // min b > 10⁻¹² ‖V⁻¹‖∞³ max |J_u||J_v||J_w| over its nodes (far above the rounding of the
 // evaluation and the transform), negative if det J <= 0 at a node, else it is split into 8 boxes
 // (the same test on each, depth first, up to max_depth times and 512 boxes per element) and
-// uncertain if a box at depth max_depth, or a box beyond the 512th, is neither (on a bunny fit of
-// 12928 elements depth 0 leaves 129 uncertain, depth 1 19, depth 3 one, depth 5 none, at 1.8x the
-// time of depth 0; an elephant fit of 16408 elements one at depth 5, none at 6). Elements run in
+// uncertain if a box at depth max_depth, or a box beyond the 512th, is neither (on fits of real
+// models depth 0 leaves ~1 % of the elements uncertain and depths 5–6 none). Elements run in
 // parallel; the result does not depend on the scheduling. Throws std::invalid_argument if mp has
 // no patch or max_depth < 0.
 JacobianCertificate certify_jacobian(const Multipatch& mp, int max_depth = 8);

@@ -54,12 +54,11 @@ struct FitOptions {
   int elements = 8;  // per patch direction
   int samples = 0;   // Gauss points per element direction; 0: degree + 1
   // λ of fit_least_squares. The sampled map is piecewise linear (kinks across tet faces, strongest
-  // where flip repair moved vertices), and a weakly penalized fit overshoots at the kinks (duck_L,
-  // n = 8: λ = 0 and 1e-10 leave det J <= 0 at 10 Gauss points); untangle_spline removes such
-  // folds without moving the boundary. The penalty's price is a bias of about 4.5·√λ·|D²x| in
-  // layers of width λ^(1/4) along the patch sides (its natural boundary condition D²x = 0): on
-  // duck_L the boundary error is rms 0.26 % / max 2.05 % of the diagonal at 1e-6 and
-  // 0.22 % / 1.76 % at 1e-7.
+  // where flip repair moved vertices), and a weakly penalized fit overshoots at the kinks (λ = 0
+  // and 1e-10 can leave det J <= 0 at Gauss points); untangle_spline removes such folds without
+  // moving the boundary. The penalty's price is a bias of about 4.5·√λ·|D²x| in layers of width
+  // λ^(1/4) along the patch sides (its natural boundary condition D²x = 0), so the boundary error
+  // grows with λ.
   double smoothing = 1e-7;
   // fit_least_squares's smoothing_span (0: 1 / elements, the span of the uniform layout, where the
   // penalty is then the plain λ ∫|D²x|²).

@@ -14,10 +14,8 @@
 
 namespace ballmap {
 
-// Work limits of untangle_spline and improve_spline, in points at which J_fit is evaluated. On a
-// 2-core VM 3·10⁹ took 210 s on the bunny's refined fit (32077 folded points, untangled with
-// 2.0·10⁹) and 434 s on the elephant's (1.3M active check points, which cost more than the
-// sum-factorized Gauss points); the largest quality pass of the L models takes 5.9·10⁷.
+// Work limits of untangle_spline and improve_spline, in points at which J_fit is evaluated
+// (active check points cost more than the sum-factorized Gauss points).
 inline constexpr long kUntangleWork = 3'000'000'000;
 inline constexpr long kImproveWork = 500'000'000;
 

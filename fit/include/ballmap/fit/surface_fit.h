@@ -13,8 +13,7 @@
 
 namespace ballmap {
 
-// Work limit of fit_boundary_to_surface (untangle_spline's unit). On a 2-core VM the bunny's
-// refined fit (4080 free control points) takes 1.6·10⁹ for its 20 solves, 196 s.
+// Work limit of fit_boundary_to_surface (untangle_spline's unit).
 inline constexpr long kSurfaceWork = 4'000'000'000;
 
 // One regional pass of fit_boundary_to_surface.
@@ -68,16 +67,14 @@ struct SplineSurfaceFitResult {
 // spline_boundary_error's max falls, its rms does not rise, spline_quality finds det J > 0
 // at every point and its certificate no more negative elements than the fit's (where it finds
 // more, untangle_between_nodes first removes what it can), else on the same terms the valid state a solve started from with the smallest
-// max (a pull onto the surface can lower the rms and raise the max: david_head_L's latest state
-// halves the rms and raises the max 1.21 % -> 1.40 %); quality is then its. A folded fit, or one whose boundary is within `above`
+// max (a pull onto the surface can lower the rms and raise the max); quality is then its. A folded fit, or one whose boundary is within `above`
 // everywhere, is left untouched.
 // Then, while the boundary max is above regions_above (relative; 0: never), at most 16 regional
 // passes: the same over the samples within 7.5 % of the diagonal of the worst boundary point
 // only, with a node grid of twice spline_quality's intervals per element, each kept if the max
 // over its samples in the energy falls and the whole boundary's max and rms do not rise (else
-// they end). At spline_quality's node grid the elephant's spots folded between the nodes under
-// the pull (its certificate proved 1-9 elements negative in each try); at twice that the spot
-// three such tries failed at was kept at once (its region 2.21 -> 1.39 %). Where a regional pass
+// they end); at spline_quality's own node grid spots fold between the nodes under the pull.
+// Where a regional pass
 // is still not kept and the certificate found det J <= 0 between the check points of a state it
 // tried, it runs again with those points (its negative_points) in the check grid, at most twice,
 // so the barrier holds there too. Each pass has work_limit; each try is in `passes`, with the

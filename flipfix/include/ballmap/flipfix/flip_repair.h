@@ -18,9 +18,7 @@ struct FlipRepairOptions {
   int max_merge_rounds = 3;       // then rings doubled (max_rings 2^r) with merged clusters, r = 1..
   double theta = 0.8;             // energy: volume term weight (1 - theta: shape term). 0.8, not
                                   // Garanzha et al.'s 0.5: the repaired regions then end with less
-                                  // volume distortion than before (p95 |log ratio| 0.87-0.99x of the
-                                  // unrepaired map on the L models; 0.5 gave 1.01-1.58x, 0.9 failed
-                                  // fandisk_L within the work limit)
+                                  // volume distortion than before (bench/RESULTS.md)
   // Tets and triangles evaluated by the untangling (UntanglingEnergy::work) in the whole repair,
   // for a mesh of up to 10⁵ tets; a larger mesh gets work_limit · #T / 10⁵ (its clusters of defects
   // are larger, and so is the work per tet of their regions). What is left when it runs out is

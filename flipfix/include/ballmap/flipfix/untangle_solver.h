@@ -38,7 +38,7 @@ struct UntangleResult {
 // ε ← 2 sqrt(μ (μ - D_min)), μ = (1 - σ) χ(D_min, ε), σ = max(1 - E/E_prev, 0.1), and their 2D
 // listing's ε = sqrt(10⁻¹² + 0.04 min(D_min, 0)²); if that fails within fast_outer_iterations,
 // again from the input with their rule alone (slower, ε stays larger, escapes where the fast
-// one gets trapped: fandisk_L) for up to max_outer_iterations. Once the region is good (every
+// one gets trapped) for up to max_outer_iterations. Once the region is good (every
 // det J above its det_floor, every d > 0), ε = 0: E_0 is the barrier +∞ on inverted elements
 // (Ceres' line search steps back from them) and the solves only improve the map, until E
 // decreases by less than energy_tolerance.
