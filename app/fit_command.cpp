@@ -11,20 +11,16 @@
 #include <memory>
 #include <optional>
 #include <sstream>
-#include <tuple>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "ballmap/core/boundary.h"
 #include "ballmap/core/error.h"
-#include "ballmap/core/geometry.h"
 #include "ballmap/fit/ball_locator.h"
 #include "ballmap/fit/boundary_error.h"
-#include "ballmap/fit/boundary_refinement.h"
 #include "ballmap/fit/cubed_sphere.h"
-#include "ballmap/fit/multipatch_dofs.h"
+#include "ballmap/fit/fit_spline.h"
 #include "ballmap/fit/iga_poisson.h"
 #include "ballmap/fit/spline_fit.h"
 #include "ballmap/fit/spline_quality.h"
@@ -58,18 +54,6 @@ nlohmann::json iga_to_json(const IgaCheck& c) {
 // About 6 KB per function of iga-check's finest level (CSR stiffness with (2p+1)³ entries per
 // row, the V-cycle's levels), measured 1.66 GB for 279k functions at p = 3: 2M is ~12 GB.
 constexpr double kMaxIgaFunctions = 2e6;
-
-// The functions of iga-check's finest level (`levels` levels, each halving every element).
-double iga_finest_functions(const Multipatch& geometry, int levels) {
-  double functions = 0;
-  for (const TensorVolume& V : geometry.patches) {
-    double n = 1;
-    for (const BSplineBasis& b : V.bases)
-      n *= std::ldexp(static_cast<double>(b.breakpoints().size() - 1), levels - 1) + b.degree();
-    functions += n;
-  }
-  return functions;
-}
 
 // Refuses an iga-check whose finest level would not fit in memory.
 void check_iga_size(const Multipatch& geometry, int levels) {
@@ -167,214 +151,95 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
     b.file.mesh.V = h->values;
   }
   if (cmd.degree < 1 || cmd.elements < 1) throw InputError("", "--degree and --elements must be >= 1");
-  FitOptions options;
-  options.layout = parse_layout(cmd.layout);
-  options.degree = cmd.degree;
-  options.elements = cmd.elements;
-  options.smoothing = cmd.smoothing;
-  // Fit at the requested smoothing; where det J <= 0 at some Gauss point or det J node of
-  // spline_quality, untangle the control points near the folds (the interior ones first, then
-  // the boundary ones near folds that come with the fitted boundary surface, anchored; at most
-  // kUntangleWork point evaluations; the boundary error is measured after). Only if that leaves
-  // folds (or the certificate finds det J <= 0 between the nodes: SplineQuality::folds), refit
-  // with a √10x stronger curvature penalty (up to 100x) and untangle again; keep the first
-  // attempt with the fewest folds.
-  constexpr int kAttempts = 5;
-  const double volume = total_volume(TetMesh{b.input, b.file.mesh.T});
-  Multipatch ball = ball_layout(options.layout, options.degree, options.elements);
-  if (cmd.iga_levels > 0) check_iga_size(ball, cmd.iga_levels);  // before any work or output
-  const RowMatrixX3i surface = boundary_faces(b.file.mesh.T);
-  const double diagonal = (b.input.colwise().maxCoeff() - b.input.colwise().minCoeff()).norm();
-  // Error-driven knot lines (seven patches): halve the spans under the boundary elements of the
-  // least-squares fit farther than refine_above from the surface, while some are and the layout
-  // stays within the control point budget (4x the uniform layout's) and iga-check's size limit.
-  CubedSphereKnots knots = CubedSphereKnots::uniform(options.elements);
-  std::vector<double> refined_max;  // the boundary max error (over the diagonal) before each refinement
-  // The refinement's last least-squares fit while it is on the final `ball` at cmd.smoothing:
-  // the first attempt below would fit exactly that again, so it takes this one.
-  std::optional<std::pair<Multipatch, FitStats>> last_fit;
+  SplineFitOptions options;
+  options.fit.layout = parse_layout(cmd.layout);
+  options.fit.degree = cmd.degree;
+  options.fit.elements = cmd.elements;
+  options.fit.smoothing = cmd.smoothing;
+  options.refinement.above = cmd.refine_above;
+  options.refinement.rounds = cmd.refine_rounds;
+  options.refinement.iga_levels = cmd.iga_levels;
+  options.refinement.max_iga_functions = kMaxIgaFunctions;
+  options.surface_above = cmd.surface_above;
+  // The sizes iga-check will solve, before any work or output.
+  if (cmd.iga_levels > 0) check_iga_size(ball_layout(options.fit.layout, cmd.degree, cmd.elements), cmd.iga_levels);
   if (!cmd.knot_lines.empty()) {
-    if (options.layout != BallLayout::seven) throw InputError(cmd.knot_lines, "--knot-lines needs --layout seven");
-    knots = read_knot_lines(cmd.knot_lines);
+    if (options.fit.layout != BallLayout::seven) throw InputError(cmd.knot_lines, "--knot-lines needs --layout seven");
+    options.knot_lines = read_knot_lines(cmd.knot_lines);
+    Multipatch given;
     try {
-      ball = cubed_sphere_ball(options.degree, knots);
+      given = cubed_sphere_ball(cmd.degree, *options.knot_lines);
     } catch (const std::invalid_argument& e) {
       throw InputError(cmd.knot_lines, std::string("fit.knot_lines: ") + e.what());
     }
-    if (cmd.iga_levels > 0) check_iga_size(ball, cmd.iga_levels);
-  } else if (options.layout == BallLayout::seven && cmd.refine_above > 0) {
-    const int budget = 4 * number_dofs(ball).count;
-    for (int round = 0; round < cmd.refine_rounds; ++round) {
-      FitStats s;
-      Multipatch m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
-      const std::vector<BoundaryElementError> errors = boundary_element_errors(m, b.input, surface);
-      last_fit.emplace(std::move(m), s);
-      double worst = 0;
-      for (const BoundaryElementError& e : errors) worst = std::max(worst, e.max);
-      if (worst <= cmd.refine_above * diagonal) break;
-      // Only the worst elements (within kMarkFraction of the largest error): the knot lines run through
-      // the whole ball, so each costs ~(n+p)² control points per patch it crosses.
-      constexpr double kMarkFraction = 0.8;
-      const CubedSphereKnots next =
-          refine_far_boundary_elements(knots, errors, std::max(cmd.refine_above * diagonal, kMarkFraction * worst));
-      Multipatch finer = cubed_sphere_ball(options.degree, next);
-      if (number_dofs(finer).count > budget) break;
-      if (cmd.iga_levels > 0 && iga_finest_functions(finer, cmd.iga_levels) > kMaxIgaFunctions) break;
-      refined_max.push_back(worst / diagonal);
-      std::cerr << "[fit         ] refinement " << round + 1 << ": boundary max error " << worst / diagonal
-                << " of the diagonal; knot spans per axis " << next.axes[0].size() - 1 << " " << next.axes[1].size() - 1
-                << " " << next.axes[2].size() - 1 << ", " << number_dofs(finer).count << " control points\n";
-      knots = next, ball = std::move(finer);
-      last_fit.reset();
-    }
+    if (cmd.iga_levels > 0) check_iga_size(given, cmd.iga_levels);
   }
-  FitStats stats;
-  Multipatch spline;
-  SplineQuality q;
-  double smoothing = options.smoothing;
-  std::vector<double> tried;
-  nlohmann::json untangle = nullptr, certificate_repair = nullptr;
-  long folds = 0;
-  bool first = true, dropped = false;  // dropped: the kept fit is the uniform layout's after refining
-  CubedSphereKnots used = knots;
-  // On the refined layout first; if folds survive every attempt there (refined elements fold more
-  // and untangle slower), once more on the uniform layout, keeping whichever leaves fewer folds.
-  for (int pass = 0; pass < 2; ++pass) {
-    if (pass == 1) {
-      if (folds == 0 || refined_max.empty()) break;
-      std::cerr << "[fit         ] folds remain on the refined layout: fitting the uniform layout instead\n";
-      knots = CubedSphereKnots::uniform(options.elements);
-      ball = ball_layout(options.layout, options.degree, options.elements);
-    }
-    for (int attempt = 0; attempt < kAttempts; ++attempt) {
-      options.smoothing = cmd.smoothing * std::pow(10.0, 0.5 * attempt);
-      FitStats s;
-      Multipatch m;
-      if (pass == 0 && attempt == 0 && last_fit) {
-        std::tie(m, s) = std::move(*last_fit);
-        last_fit.reset();
-      } else {
-        m = fit_inverse_map(b.file.mesh, b.input, ball, options, &s);
-      }
-      SplineQuality sq = spline_quality(m, ball, volume);
-      tried.push_back(options.smoothing);
-      const long fitted = sq.gauss.nonpositive + sq.nodes.nonpositive;
-      nlohmann::json u_json = nullptr;
-      if (fitted > 0) {
-        std::cerr << "[fit         ] det J <= 0 at " << fitted << " points with smoothing " << options.smoothing << "\n";
-        const SplineUntangleResult u = untangle_spline(m, ball);
-        sq = spline_quality(m, ball, volume);
-        std::cerr << "[fit         ] untangling: det J <= 0 at " << fitted << " -> " << sq.gauss.nonpositive + sq.nodes.nonpositive << " points, " << u.active_set_updates
-                  << " active-set updates, " << u.rounds << " rounds (last: " << u.free_control_points << " free control points, " << u.active_points << " check points in the energy), "
-                  << u.boundary_moved << " boundary control points moved (at most " << u.boundary_max_move / diagonal << " of the diagonal), " << u.work << " point evaluations, " << u.seconds << " s\n";
-        u_json = {{"nonpositive_before", fitted}, {"nonpositive_after", sq.gauss.nonpositive + sq.nodes.nonpositive},
-                  {"success", u.success},         {"active_set_updates", u.active_set_updates},
-                  {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
-                  {"rounds", u.rounds},           {"free_control_points", u.free_control_points},
-                  {"boundary_control_points_moved", u.boundary_moved}, {"boundary_max_move_rel", u.boundary_max_move / diagonal},
-                  {"work", u.work}, {"seconds", u.seconds}};
-      }
-      // Folds between the nodes (det J > 0 at every check point, elements the certificate proves
-      // negative): their points with det J <= 0 join the untangling's node grid.
-      nlohmann::json c_json = nullptr;
-      if (const CertificateRepairResult c = untangle_between_nodes(m, ball, volume, sq); c.rounds > 0) {
-        std::cerr << "[fit         ] det J <= 0 between the nodes on " << c.negative_before << " elements (certificate) with smoothing "
-                  << options.smoothing << ": " << c.rounds << " untangling rounds with their points in the node grid: "
-                  << c.negative_after << " negative elements, " << sq.gauss.nonpositive + sq.nodes.nonpositive
-                  << " folded check points after, " << c.work << " point evaluations, " << c.seconds << " s\n";
-        c_json = {{"rounds", c.rounds}, {"negative_elements_before", c.negative_before},
-                  {"negative_elements_after", c.negative_after}, {"work", c.work}, {"seconds", c.seconds}};
-      }
-      const long after = sq.folds();
-      if (first || after < folds) {
-        spline = std::move(m), q = sq, stats = s, smoothing = options.smoothing, untangle = u_json, folds = after;
-        certificate_repair = c_json;
-        used = knots, dropped = pass == 1, first = false;
-      }
-      if (after == 0 || options.smoothing == 0) break;
-    }
-  }
-  knots = used;
-  // Quality: where the valid fit comes close to collapse (D <= kImproveBelow, D the volume ratio
-  // to the ball layout over the mean), the interior control points nearby minimize the barrier.
-  constexpr double kImproveBelow = 0.05;
-  nlohmann::json improve = nullptr;
-  if (folds == 0) {
-    const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
-                                                                 : ball_layout(options.layout, options.degree, options.elements);
-    const SplineImproveResult i = improve_spline(spline, layout, volume, q, kImproveBelow);
-    if (i.free_control_points > 0) {
-      std::cerr << "[fit         ] quality: " << (i.improved ? "kept" : "not kept (the min scaled Jacobian would fall)")
-                << ": smallest volume ratio " << i.min_det_before << " -> " << i.min_det_after << ", min scaled Jacobian "
-                << i.min_scaled_before << " -> " << i.min_scaled_after << ", " << i.free_control_points
-                << " free control points, " << i.solves << " solves, " << i.work << " point evaluations, " << i.seconds << " s\n";
-      improve = {{"kept", i.improved},
-                 {"min_volume_ratio_before", i.min_det_before}, {"min_volume_ratio_after", i.min_det_after},
-                 {"min_scaled_jacobian_before", i.min_scaled_before}, {"min_scaled_jacobian_tried", i.min_scaled_after},
-                 {"free_control_points", i.free_control_points}, {"active_points", i.active_points},
-                 {"solves", i.solves}, {"work", i.work}, {"seconds", i.seconds}};
-    }
-  }
-  // Boundary fidelity: where the valid fit's boundary is farther than surface_above from the input
-  // surface, the control points nearby pull it onto the surface under the barrier; where that
-  // leaves it farther than refine_above, regional passes around its worst points.
-  nlohmann::json surface_fit = nullptr;
-  if (folds == 0 && cmd.surface_above > 0) {
-    const Multipatch layout = options.layout == BallLayout::seven ? cubed_sphere_ball(options.degree, knots)
-                                                                 : ball_layout(options.layout, options.degree, options.elements);
-    const double volume_error_before = q.volume_error_rel;
-    const double min_scaled_before = std::min(q.gauss.min_scaled, q.nodes.min_scaled);
-    const SplineSurfaceFitResult sf = fit_boundary_to_surface(spline, layout, b.input, surface, volume, q, cmd.surface_above,
-                                                                cmd.refine_above);
-    if (sf.free_control_points > 0) {
-      std::cerr << "[fit         ] surface: "
-                << (sf.improved ? (sf.kept_state == "latest" ? "kept" : "kept the state with the " + sf.kept_state)
-                                : "not kept (" + sf.rejected + ")")
-                << ": boundary max " << sf.max_before << " -> " << sf.max_after << ", rms " << sf.rms_before << " -> "
-                << sf.rms_after << " of the diagonal, " << sf.free_control_points << " free control points, " << sf.samples
-                << " boundary points, " << sf.solves << " solves, " << sf.regions << " regional passes, " << sf.repair_rounds << " untangling rounds between the nodes, " << sf.work << " point evaluations, " << sf.seconds << " s\n";
-      nlohmann::json passes = nlohmann::json::array();
-      for (const RegionalPass& p : sf.passes) {
-        std::cerr << "[fit         ] regional pass at (" << p.center.x() << ", " << p.center.y() << ", " << p.center.z() << "): "
-                  << (!p.kept_state.empty() ? "kept (" + p.kept_state + ")" : "not kept (" + p.rejected + ")") << ": max in the region " << p.region_max_before << " -> "
-                  << p.region_max_after << ", boundary max " << p.max_after << ", rms " << p.rms_after << ", "
-                  << p.free_control_points << " free control points, " << p.extra_points << " points between the nodes in the check grid, "
-                  << p.solves << " solves, " << p.seconds << " s\n";
-        passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", !p.kept_state.empty()}, {"kept_state", p.kept_state}, {"rejected", p.rejected},
-                          {"region_max_error_rel_before", p.region_max_before}, {"region_max_error_rel_tried", p.region_max_after},
-                          {"boundary_max_error_rel_tried", p.max_after}, {"boundary_rms_error_rel_tried", p.rms_after},
-                          {"free_control_points", p.free_control_points}, {"extra_check_points", p.extra_points},
-                          {"solves", p.solves}, {"seconds", p.seconds}});
-      }
-      surface_fit = {{"kept", sf.improved}, {"kept_state", sf.kept_state}, {"regional_passes", passes},
-                     {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
-                     {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
-                     {"volume_error_rel_before", volume_error_before}, {"min_scaled_jacobian_before", min_scaled_before},
-                     {"free_control_points", sf.free_control_points}, {"boundary_points", sf.samples},
-                     {"active_points", sf.active_points}, {"solves", sf.solves}, {"regions", sf.regions}, {"repair_rounds", sf.repair_rounds},
-                     {"work", sf.work}, {"seconds", sf.seconds}};
-    }
-  }
-  const BoundaryError e = spline_boundary_error(spline, b.input, surface);
+  const double diagonal = (b.input.colwise().maxCoeff() - b.input.colwise().minCoeff()).norm();
+  const SplineFitResult r = fit_spline(b.file.mesh, b.input, options, [](const std::string& line) {
+    std::cerr << "[fit         ] " << line << "\n";
+  });
+  const Multipatch& spline = r.spline;
+  const SplineQuality& q = r.quality;
+  const BoundaryError& e = r.boundary;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
+  nlohmann::json untangle = nullptr, certificate_repair = nullptr, improve = nullptr, surface_fit = nullptr;
+  if (r.untangle) {
+    const SplineUntangleResult& u = *r.untangle;
+    untangle = {{"nonpositive_before", r.untangle_points_before}, {"nonpositive_after", r.untangle_points_after},
+                {"success", u.success},         {"active_set_updates", u.active_set_updates},
+                {"active_points", u.active_points}, {"lbfgs_iterations", u.lbfgs_iterations},
+                {"rounds", u.rounds},           {"free_control_points", u.free_control_points},
+                {"boundary_control_points_moved", u.boundary_moved}, {"boundary_max_move_rel", u.boundary_max_move / diagonal},
+                {"work", u.work}, {"seconds", u.seconds}};
+  }
+  if (r.certificate_repair) {
+    const CertificateRepairResult& c = *r.certificate_repair;
+    certificate_repair = {{"rounds", c.rounds}, {"negative_elements_before", c.negative_before},
+                          {"negative_elements_after", c.negative_after}, {"work", c.work}, {"seconds", c.seconds}};
+  }
+  if (r.improve) {
+    const SplineImproveResult& i = *r.improve;
+    improve = {{"kept", i.improved},
+               {"min_volume_ratio_before", i.min_det_before}, {"min_volume_ratio_after", i.min_det_after},
+               {"min_scaled_jacobian_before", i.min_scaled_before}, {"min_scaled_jacobian_tried", i.min_scaled_after},
+               {"free_control_points", i.free_control_points}, {"active_points", i.active_points},
+               {"solves", i.solves}, {"work", i.work}, {"seconds", i.seconds}};
+  }
+  if (r.surface) {
+    const SplineSurfaceFitResult& sf = *r.surface;
+    nlohmann::json passes = nlohmann::json::array();
+    for (const RegionalPass& p : sf.passes)
+      passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", !p.kept_state.empty()}, {"kept_state", p.kept_state}, {"rejected", p.rejected},
+                        {"region_max_error_rel_before", p.region_max_before}, {"region_max_error_rel_tried", p.region_max_after},
+                        {"boundary_max_error_rel_tried", p.max_after}, {"boundary_rms_error_rel_tried", p.rms_after},
+                        {"free_control_points", p.free_control_points}, {"extra_check_points", p.extra_points},
+                        {"solves", p.solves}, {"seconds", p.seconds}});
+    surface_fit = {{"kept", sf.improved}, {"kept_state", sf.kept_state}, {"regional_passes", passes},
+                   {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
+                   {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
+                   {"volume_error_rel_before", r.surface_volume_error_before}, {"min_scaled_jacobian_before", r.surface_min_scaled_before},
+                   {"free_control_points", sf.free_control_points}, {"boundary_points", sf.samples},
+                   {"active_points", sf.active_points}, {"solves", sf.solves}, {"regions", sf.regions}, {"repair_rounds", sf.repair_rounds},
+                   {"work", sf.work}, {"seconds", sf.seconds}};
+  }
   nlohmann::json j = {{"map", cmd.map},
                       {"layout", cmd.layout},
                       {"degree", cmd.degree},
                       {"elements", cmd.elements},
-                      {"knot_lines", options.layout == BallLayout::seven
-                                         ? nlohmann::json{{"axes", knots.axes}, {"radial", knots.radial}}
+                      {"knot_lines", options.fit.layout == BallLayout::seven
+                                         ? nlohmann::json{{"axes", r.knots.axes}, {"radial", r.knots.radial}}
                                          : nlohmann::json(nullptr)},
-                      {"refinement_max_errors_rel", refined_max},
-                      {"refinement_dropped", dropped},
+                      {"refinement_max_errors_rel", r.refinement_max_errors},
+                      {"refinement_dropped", r.refinement_dropped},
                       {"patches", spline.patches.size()},
-                      {"smoothing", smoothing},
-                      {"smoothing_tried", tried},
-                      {"control_points", stats.control_points},
-                      {"samples", stats.samples},
-                      {"samples_outside_ball_mesh", stats.outside},
-                      {"sample_rms_error_rel", stats.rms_residual_rel},
-                      {"sample_max_error_rel", stats.max_residual_rel},
+                      {"smoothing", r.smoothing},
+                      {"smoothing_tried", r.smoothing_tried},
+                      {"control_points", r.stats.control_points},
+                      {"samples", r.stats.samples},
+                      {"samples_outside_ball_mesh", r.stats.outside},
+                      {"sample_rms_error_rel", r.stats.rms_residual_rel},
+                      {"sample_max_error_rel", r.stats.max_residual_rel},
                       {"min_det_j", std::min(q.gauss.min_det, q.nodes.min_det)},
                       {"min_scaled_jacobian", std::min(q.gauss.min_scaled, q.nodes.min_scaled)},
                       {"mean_scaled_jacobian", q.gauss.mean_scaled},
@@ -405,7 +270,7 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
   std::snprintf(line, sizeof line,
                 "[fit         ] %zu patches, %d control points, min det J %.3e, min scaled Jacobian %.3f, boundary "
                 "error rms %.3e max %.3e (of the diagonal), volume error %.2e, %.2f s",
-                spline.patches.size(), stats.control_points, j["min_det_j"].get<double>(),
+                spline.patches.size(), r.stats.control_points, j["min_det_j"].get<double>(),
                 j["min_scaled_jacobian"].get<double>(), e.rms_rel, e.max_rel, q.volume_error_rel, seconds);
   std::cerr << line << "\n";
   std::snprintf(line, sizeof line,
@@ -426,7 +291,7 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
     s << "the fit left det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "
       << j["jacobian_points"].get<long>() << " check points, det J > 0 proved on " << q.certificate.certified << " of "
       << q.certificate.elements << " elements (" << q.certificate.negative << " negative, " << q.certificate.uncertain
-      << " uncertain), smoothing tried up to " << *std::max_element(tried.begin(), tried.end())
+      << " uncertain), smoothing tried up to " << *std::max_element(r.smoothing_tried.begin(), r.smoothing_tried.end())
       << " (smallest det J " << q.certificate.min_det << " at patch " << q.certificate.min_patch << ", (u,v,w) = (" << q.certificate.min_uvw.x() << ", "
       << q.certificate.min_uvw.y() << ", " << q.certificate.min_uvw.z() << "))";
     j["not_converged"] = s.str();
@@ -450,11 +315,10 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
                                             : std::filesystem::path(cmd.vts).parent_path());
     // error: the distance from the spline to the map it fits, over the bounding-box diagonal.
     SplineVtsOptions vts;
-    const double diagonal = (b.input.colwise().maxCoeff() - b.input.colwise().minCoeff()).norm();
     vts.error = [&](int patch, const RowMatrixX3d& uvw, const RowMatrixX3d& x) {
       RowMatrixX3d ball_points(uvw.rows(), 3);
       for (Eigen::Index s = 0; s < uvw.rows(); ++s)
-        ball_points.row(s) = ball_layout_map(options.layout, patch, uvw.row(s).transpose()).transpose();
+        ball_points.row(s) = ball_layout_map(options.fit.layout, patch, uvw.row(s).transpose()).transpose();
       const RowMatrixX3d y = inverse_map_at(*locator, b.input, ball_points);
       std::vector<double> e(uvw.rows());
       for (Eigen::Index s = 0; s < uvw.rows(); ++s) e[s] = (x.row(s) - y.row(s)).norm() / diagonal;

@@ -23,6 +23,7 @@ add_library(ballmap_fit STATIC
   src/spline_energy.cpp  # the energy of the three passes below (Ceres L-BFGS)
   src/spline_untangle.cpp  # Garanzha et al.'s untangling of a fit, and its quality pass
   src/surface_fit.cpp  # the fit's boundary pulled onto the input surface
+  src/fit_spline.cpp  # the whole fit as one call
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # core: UnionFind. fit/ must not depend on io/ (io/ links fit/ for the G+Smo XML format).

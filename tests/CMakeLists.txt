@@ -54,6 +54,7 @@ ballmap_fit_test(test_boundary_error test_boundary_error.cpp)
 ballmap_fit_test(test_boundary_refinement test_boundary_refinement.cpp)
 ballmap_fit_test(test_spline_untangle test_spline_untangle.cpp)
 ballmap_fit_test(test_surface_fit test_surface_fit.cpp)
+ballmap_fit_test(test_fit_spline test_fit_spline.cpp)
 target_link_libraries(test_iga_poisson PRIVATE TBB::tbb)
 # G+Smo XML lives in io/ (which links fit/).
 ballmap_gtest(test_bspline_gismo_xml "ballmap_fit;ballmap_io" test_bspline_gismo_xml.cpp)

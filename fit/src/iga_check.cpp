@@ -124,4 +124,15 @@ IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSol
   return r;
 }
 
+double iga_finest_functions(const Multipatch& geometry, int levels) {
+  double functions = 0;
+  for (const TensorVolume& V : geometry.patches) {
+    double n = 1;
+    for (const BSplineBasis& b : V.bases)
+      n *= std::ldexp(static_cast<double>(b.breakpoints().size() - 1), levels - 1) + b.degree();
+    functions += n;
+  }
+  return functions;
+}
+
 }  // namespace ballmap

@@ -127,6 +127,9 @@ struct IgaCheck {
 // levels are solved by one PoissonHierarchy with `options` (CHOLMOD on the small levels, PCG with
 // a multigrid V-cycle on the large ones). Throws std::invalid_argument if levels < 1.
 IgaCheck iga_check(const Multipatch& geometry, int levels);
+// The functions on iga_check's finest level (levels - 1 uniform refinements, each halving every
+// element), summed over the patches: the measure of its size (its memory is ~6 KB per function).
+double iga_finest_functions(const Multipatch& geometry, int levels);
 IgaCheck iga_check(const Multipatch& geometry, int levels, const ManufacturedSolution& exact,
                    const PoissonSolverOptions& options = {});
 

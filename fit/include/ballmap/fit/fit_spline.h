@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The whole spline fit of an inverse ball map as one call: knot lines, least squares, untangling,
+// certificate repair, quality and surface passes, and the verdict (det J > 0 proved everywhere).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ballmap/core/tet_mesh.h"
+#include "ballmap/fit/boundary_error.h"
+#include "ballmap/fit/cubed_sphere.h"
+#include "ballmap/fit/multipatch.h"
+#include "ballmap/fit/spline_fit.h"
+#include "ballmap/fit/spline_quality.h"
+#include "ballmap/fit/spline_untangle.h"
+#include "ballmap/fit/surface_fit.h"
+
+namespace ballmap {
+
+// Every default of the fit in one place; lengths are relative to the bounding-box diagonal of the
+// source positions.
+struct SplineFitOptions {
+  // Layout, degree, elements per patch direction, the least-squares penalty λ (fit_inverse_map).
+  FitOptions fit;
+  // Knot lines of the seven-patch layout. Given: used as they are (no refinement). Otherwise
+  // refined from the uniform ones (below).
+  std::optional<CubedSphereKnots> knot_lines;
+  // Error-driven knot lines (seven patches): while the least-squares fit has a boundary element
+  // farther than `above` from the input surface, the spans under the elements within
+  // mark_fraction of the largest error are halved (refine_far_boundary_elements), at most `rounds`
+  // times, while the layout stays within budget_factor times the uniform layout's control points
+  // and, when iga_levels > 0, within max_iga_functions functions on iga-check's finest level.
+  struct Refinement {
+    double above = 0.015;  // 0: keep the uniform knots
+    int rounds = 6;
+    double mark_fraction = 0.8;
+    int budget_factor = 4;
+    int iga_levels = 0;
+    double max_iga_functions = 2e6;
+  } refinement;
+  // Attempts: where folds survive the untangling, the fit is redone with a √10× stronger penalty,
+  // at most `count` attempts in all (λ up to 100× at 5); the attempt with the fewest folds is kept.
+  // If folds survive every attempt on refined knot lines, the uniform layout is tried the same way.
+  int attempts = 5;
+  // Quality pass on a valid fit where the volume ratio to the layout falls to improve_below of
+  // its mean (improve_spline); 0: none.
+  double improve_below = 0.05;
+  // Surface pass on a valid fit where its boundary is farther than surface_above from the input
+  // surface, then regional passes where it stays above refinement.above
+  // (fit_boundary_to_surface); 0: none.
+  double surface_above = 0.005;
+};
+
+// What fit_spline did and reached.
+struct SplineFitResult {
+  Multipatch spline;           // the fitted volume, ball layout → solid
+  Multipatch layout;           // the ball layout it was fitted on (the same knots)
+  CubedSphereKnots knots;      // its knot lines (seven patches)
+  std::vector<double> refinement_max_errors;  // boundary max error (relative) before each refinement
+  bool refinement_dropped = false;  // the uniform layout was kept after refining
+  double smoothing = 0;             // λ of the kept attempt
+  std::vector<double> smoothing_tried;
+  FitStats stats;                   // of the kept attempt's least squares
+  SplineQuality quality;            // of the final spline
+  // Untangling of the kept attempt (if it had folds): the result and the folded check points before.
+  std::optional<SplineUntangleResult> untangle;
+  long untangle_points_before = 0, untangle_points_after = 0;
+  std::optional<CertificateRepairResult> certificate_repair;  // if the certificate found folds
+  std::optional<SplineImproveResult> improve;                  // if the quality pass freed points
+  std::optional<SplineSurfaceFitResult> surface;               // if the surface pass freed points
+  double surface_volume_error_before = 0, surface_min_scaled_before = 0;  // before the surface pass
+  BoundaryError boundary;  // of the final spline against the input surface
+  bool valid = false;      // det J > 0 at every check point and proved on every element
+  double seconds = 0;
+};
+
+// Fits the inverse of a ball map. ball: the ball mesh (#V by 3 points in the unit ball, its
+// boundary on the sphere, tets #T by 4); source: #V by 3 positions of its vertices in the solid.
+// log (optional) receives one line per step, without a trailing newline.
+// Throws std::invalid_argument on a knot_lines with another layout than seven patches or on
+// knot lines cubed_sphere_ball rejects, and what fit_inverse_map throws.
+SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, const SplineFitOptions& options = {},
+                           const std::function<void(const std::string&)>& log = {});
+
+}  // namespace ballmap

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ballmap/fit/fit_spline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "ballmap/core/boundary.h"
+#include "ballmap/core/geometry.h"
+#include "ballmap/fit/boundary_refinement.h"
+#include "ballmap/fit/iga_poisson.h"
+#include "ballmap/fit/multipatch_dofs.h"
+
+namespace ballmap {
+
+namespace {
+
+// A log line from stream pieces.
+template <class... Parts>
+void say(const std::function<void(const std::string&)>& log, const Parts&... parts) {
+  if (!log) return;
+  std::ostringstream s;
+  (s << ... << parts);
+  log(s.str());
+}
+
+// The refinement's last least-squares fit, kept while it is on the final layout at the base
+// penalty: the first attempt would fit exactly that again.
+struct LastFit {
+  Multipatch spline;
+  FitStats stats;
+};
+
+// Error-driven knot lines (SplineFitOptions::Refinement) on `layout`, `knots` in and out.
+std::optional<LastFit> refine_knot_lines(const TetMesh& ball, const RowMatrixX3d& source, const RowMatrixX3i& surface,
+                                         double diagonal, const SplineFitOptions& options, Multipatch& layout,
+                                         CubedSphereKnots& knots, std::vector<double>& refined_max,
+                                         const std::function<void(const std::string&)>& log) {
+  const SplineFitOptions::Refinement& r = options.refinement;
+  std::optional<LastFit> last;
+  const int budget = r.budget_factor * number_dofs(layout).count;
+  for (int round = 0; round < r.rounds; ++round) {
+    FitStats s;
+    Multipatch m = fit_inverse_map(ball, source, layout, options.fit, &s);
+    const std::vector<BoundaryElementError> errors = boundary_element_errors(m, source, surface);
+    last = LastFit{std::move(m), s};
+    double worst = 0;
+    for (const BoundaryElementError& e : errors) worst = std::max(worst, e.max);
+    if (worst <= r.above * diagonal) break;
+    // Only the worst elements: the knot lines run through the whole ball, so each costs ~(n+p)²
+    // control points per patch it crosses.
+    const CubedSphereKnots next = refine_far_boundary_elements(knots, errors, std::max(r.above * diagonal, r.mark_fraction * worst));
+    Multipatch finer = cubed_sphere_ball(options.fit.degree, next);
+    if (number_dofs(finer).count > budget) break;
+    if (r.iga_levels > 0 && iga_finest_functions(finer, r.iga_levels) > r.max_iga_functions) break;
+    refined_max.push_back(worst / diagonal);
+    say(log, "refinement ", round + 1, ": boundary max error ", worst / diagonal, " of the diagonal; knot spans per axis ",
+        next.axes[0].size() - 1, " ", next.axes[1].size() - 1, " ", next.axes[2].size() - 1, ", ", number_dofs(finer).count,
+        " control points");
+    knots = next, layout = std::move(finer);
+    last.reset();
+  }
+  return last;
+}
+
+// One attempt's outcome: the fit after untangling and certificate repair, and its folds.
+struct Attempt {
+  Multipatch spline;
+  FitStats stats;
+  SplineQuality quality;
+  std::optional<SplineUntangleResult> untangle;
+  long untangle_before = 0, untangle_after = 0;
+  std::optional<CertificateRepairResult> certificate_repair;
+};
+
+Attempt run_attempt(Multipatch m, const FitStats& s, const Multipatch& layout, double volume, double smoothing, double diagonal,
+                    const std::function<void(const std::string&)>& log) {
+  Attempt a{std::move(m), s, {}, {}, 0, 0, {}};
+  a.quality = spline_quality(a.spline, layout, volume);
+  const long fitted = a.quality.gauss.nonpositive + a.quality.nodes.nonpositive;
+  if (fitted > 0) {
+    say(log, "det J <= 0 at ", fitted, " points with smoothing ", smoothing);
+    const SplineUntangleResult u = untangle_spline(a.spline, layout);
+    a.quality = spline_quality(a.spline, layout, volume);
+    a.untangle = u;
+    a.untangle_before = fitted;
+    a.untangle_after = a.quality.gauss.nonpositive + a.quality.nodes.nonpositive;
+    say(log, "untangling: det J <= 0 at ", fitted, " -> ", a.untangle_after, " points, ", u.active_set_updates,
+        " active-set updates, ", u.rounds, " rounds (last: ", u.free_control_points, " free control points, ", u.active_points,
+        " check points in the energy), ", u.boundary_moved, " boundary control points moved (at most ",
+        u.boundary_max_move / diagonal, " of the diagonal), ", u.work, " point evaluations, ", u.seconds, " s");
+  }
+  // Folds between the nodes (det J > 0 at every check point, elements the certificate proves
+  // negative): their points with det J <= 0 join the untangling's node grid.
+  if (const CertificateRepairResult c = untangle_between_nodes(a.spline, layout, volume, a.quality); c.rounds > 0) {
+    say(log, "det J <= 0 between the nodes on ", c.negative_before, " elements (certificate) with smoothing ", smoothing, ": ",
+        c.rounds, " untangling rounds with their points in the node grid: ", c.negative_after, " negative elements, ",
+        a.quality.gauss.nonpositive + a.quality.nodes.nonpositive, " folded check points after, ", c.work,
+        " point evaluations, ", c.seconds, " s");
+    a.certificate_repair = c;
+  }
+  return a;
+}
+
+Multipatch layout_of(const SplineFitOptions& options, const CubedSphereKnots& knots) {
+  return options.fit.layout == BallLayout::seven ? cubed_sphere_ball(options.fit.degree, knots)
+                                                 : ball_layout(options.fit.layout, options.fit.degree, options.fit.elements);
+}
+
+}  // namespace
+
+SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, const SplineFitOptions& options,
+                           const std::function<void(const std::string&)>& log) {
+  const auto start = std::chrono::steady_clock::now();
+  SplineFitResult result;
+  const double volume = total_volume(TetMesh{source, ball.T});
+  const RowMatrixX3i surface = boundary_faces(ball.T);
+  const double diagonal = (source.colwise().maxCoeff() - source.colwise().minCoeff()).norm();
+
+  CubedSphereKnots knots = CubedSphereKnots::uniform(options.fit.elements);
+  Multipatch layout = ball_layout(options.fit.layout, options.fit.degree, options.fit.elements);
+  std::optional<LastFit> last_fit;
+  if (options.knot_lines) {
+    if (options.fit.layout != BallLayout::seven) throw std::invalid_argument("fit_spline: knot lines need the seven-patch layout");
+    knots = *options.knot_lines;
+    layout = cubed_sphere_ball(options.fit.degree, knots);
+  } else if (options.fit.layout == BallLayout::seven && options.refinement.above > 0) {
+    last_fit = refine_knot_lines(ball, source, surface, diagonal, options, layout, knots, result.refinement_max_errors, log);
+  }
+
+  // The attempts, on the refined layout first; if folds survive every attempt there (refined
+  // elements fold more and untangle slower), once more on the uniform layout, keeping whichever
+  // leaves fewer folds.
+  std::optional<Attempt> kept;
+  long folds = 0;
+  CubedSphereKnots kept_knots = knots;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      if (folds == 0 || result.refinement_max_errors.empty()) break;
+      say(log, "folds remain on the refined layout: fitting the uniform layout instead");
+      knots = CubedSphereKnots::uniform(options.fit.elements);
+      layout = ball_layout(options.fit.layout, options.fit.degree, options.fit.elements);
+    }
+    for (int attempt = 0; attempt < options.attempts; ++attempt) {
+      FitOptions fit = options.fit;
+      fit.smoothing = options.fit.smoothing * std::pow(10.0, 0.5 * attempt);
+      FitStats s;
+      Multipatch m;
+      if (pass == 0 && attempt == 0 && last_fit) {
+        m = std::move(last_fit->spline), s = last_fit->stats;
+        last_fit.reset();
+      } else {
+        m = fit_inverse_map(ball, source, layout, fit, &s);
+      }
+      result.smoothing_tried.push_back(fit.smoothing);
+      Attempt a = run_attempt(std::move(m), s, layout, volume, fit.smoothing, diagonal, log);
+      const long after = a.quality.folds();
+      if (!kept || after < folds) {
+        kept = std::move(a), folds = after, result.smoothing = fit.smoothing;
+        kept_knots = knots, result.refinement_dropped = pass == 1;
+      }
+      if (after == 0 || fit.smoothing == 0) break;
+    }
+  }
+  result.knots = kept_knots;
+  result.layout = layout_of(options, result.knots);
+  result.spline = std::move(kept->spline);
+  result.stats = kept->stats;
+  result.quality = kept->quality;
+  result.untangle = kept->untangle;
+  result.untangle_points_before = kept->untangle_before;
+  result.untangle_points_after = kept->untangle_after;
+  result.certificate_repair = kept->certificate_repair;
+
+  // Quality: where the valid fit comes close to collapse, the interior control points nearby
+  // minimize the barrier.
+  if (folds == 0 && options.improve_below > 0) {
+    const SplineImproveResult i = improve_spline(result.spline, result.layout, volume, result.quality, options.improve_below);
+    if (i.free_control_points > 0) {
+      say(log, "quality: ", i.improved ? "kept" : "not kept (the min scaled Jacobian would fall)", ": smallest volume ratio ",
+          i.min_det_before, " -> ", i.min_det_after, ", min scaled Jacobian ", i.min_scaled_before, " -> ", i.min_scaled_after,
+          ", ", i.free_control_points, " free control points, ", i.solves, " solves, ", i.work, " point evaluations, ",
+          i.seconds, " s");
+      result.improve = i;
+    }
+  }
+  // Boundary fidelity: the surface pass and its regional passes.
+  if (folds == 0 && options.surface_above > 0) {
+    result.surface_volume_error_before = result.quality.volume_error_rel;
+    result.surface_min_scaled_before = std::min(result.quality.gauss.min_scaled, result.quality.nodes.min_scaled);
+    const SplineSurfaceFitResult sf = fit_boundary_to_surface(result.spline, result.layout, source, surface, volume, result.quality,
+                                                              options.surface_above, options.refinement.above);
+    if (sf.free_control_points > 0) {
+      say(log, "surface: ",
+          sf.improved ? (sf.kept_state == "latest" ? std::string("kept") : "kept the state with the " + sf.kept_state)
+                      : "not kept (" + sf.rejected + ")",
+          ": boundary max ", sf.max_before, " -> ", sf.max_after, ", rms ", sf.rms_before, " -> ", sf.rms_after,
+          " of the diagonal, ", sf.free_control_points, " free control points, ", sf.samples, " boundary points, ", sf.solves,
+          " solves, ", sf.regions, " regional passes, ", sf.repair_rounds, " untangling rounds between the nodes, ", sf.work,
+          " point evaluations, ", sf.seconds, " s");
+      for (const RegionalPass& p : sf.passes)
+        say(log, "regional pass at (", p.center.x(), ", ", p.center.y(), ", ", p.center.z(), "): ",
+            !p.kept_state.empty() ? "kept (" + p.kept_state + ")" : "not kept (" + p.rejected + ")", ": max in the region ",
+            p.region_max_before, " -> ", p.region_max_after, ", boundary max ", p.max_after, ", rms ", p.rms_after, ", ",
+            p.free_control_points, " free control points, ", p.extra_points, " points between the nodes in the check grid, ",
+            p.solves, " solves, ", p.seconds, " s");
+      result.surface = sf;
+    }
+  }
+  result.boundary = spline_boundary_error(result.spline, source, surface);
+  result.valid = result.quality.gauss.nonpositive + result.quality.nodes.nonpositive == 0 && result.quality.certificate.positive();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace ballmap
