@@ -1,10 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# fit/: B-spline machinery (basis, tensor-product volumes, multipatch topology), the cubed-sphere
-# layouts of the unit ball, quadrature and det J statistics; G+Smo XML input/output is in io/.
+# fit/: the spline fit of the inverse map on the B-spline types of core/: the cubed-sphere layouts
+# of the unit ball, quadrature and det J statistics, untangling, iga-check; the formats are in io/.
 add_library(ballmap_fit STATIC
-  src/bspline_basis.cpp
-  src/tensor_volume.cpp
-  src/multipatch.cpp
   src/gauss_legendre.cpp
   src/interpolate.cpp
   src/jacobian_stats.cpp
@@ -26,7 +23,7 @@ add_library(ballmap_fit STATIC
   src/fit_spline.cpp  # the whole fit as one call
 )
 target_include_directories(ballmap_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# core: UnionFind. fit/ must not depend on io/ (io/ links fit/ for the G+Smo XML format).
+# core: the B-spline types, UnionFind. fit/ does not depend on io/.
 target_link_libraries(ballmap_fit PUBLIC Eigen3::Eigen ballmap_core)
 # TBB: parallel point location.
 target_link_libraries(ballmap_fit PRIVATE TBB::tbb)

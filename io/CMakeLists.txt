@@ -29,7 +29,7 @@ add_library(ballmap_io STATIC
   src/implicit_mesher.cpp
 )
 target_include_directories(ballmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# fit: the Multipatch type gismo_xml.h reads and writes (fit/ does not link io/, so no cycle).
-target_link_libraries(ballmap_io PUBLIC ballmap_core ballmap_fit PRIVATE CGAL::CGAL OpenMeshCore ZLIB::ZLIB TBB::tbb)
+# core: also the Multipatch type of the spline formats.
+target_link_libraries(ballmap_io PUBLIC ballmap_core PRIVATE CGAL::CGAL OpenMeshCore ZLIB::ZLIB TBB::tbb)
 # the spline exports: JSON and OpenVDB grids.
 target_link_libraries(ballmap_io PRIVATE nlohmann_json::nlohmann_json OpenVDB::openvdb)

@@ -56,7 +56,7 @@ ballmap_fit_test(test_spline_untangle test_spline_untangle.cpp)
 ballmap_fit_test(test_surface_fit test_surface_fit.cpp)
 ballmap_fit_test(test_fit_spline test_fit_spline.cpp)
 target_link_libraries(test_iga_poisson PRIVATE TBB::tbb)
-# G+Smo XML lives in io/ (which links fit/).
+# G+Smo XML lives in io/; the tests build their splines with fit/.
 ballmap_gtest(test_bspline_gismo_xml "ballmap_fit;ballmap_io" test_bspline_gismo_xml.cpp)
 # MFEM NURBS mesh, ParaView, JSON and OpenVDB exports of spline volumes.
 ballmap_gtest(test_io_spline_export "ballmap_fit;ballmap_io" test_io_spline_export.cpp)

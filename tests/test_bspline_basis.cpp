@@ -7,7 +7,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
-#include "ballmap/fit/bspline_basis.h"
+#include "ballmap/core/bspline_basis.h"
 
 using ballmap::BSplineBasis;
 

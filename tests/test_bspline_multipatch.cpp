@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 using namespace ballmap;
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ballmap/fit/tensor_volume.h"
+#include "ballmap/core/tensor_volume.h"
 
 using ballmap::BSplineBasis;
 using ballmap::TensorVolume;

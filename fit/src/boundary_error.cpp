@@ -12,7 +12,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "ballmap/fit/bspline_basis.h"
+#include "ballmap/core/bspline_basis.h"
 
 namespace ballmap {
 

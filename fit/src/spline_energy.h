@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 
 #include "ballmap/fit/jacobian_certificate.h"
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 #include "ballmap/fit/multipatch_dofs.h"
 
 namespace ballmap::detail {

@@ -13,7 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "ballmap/fit/boundary_error.h"
-#include "ballmap/fit/bspline_basis.h"
+#include "ballmap/core/bspline_basis.h"
 #include "spline_energy.h"
 
 namespace ballmap {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace mfem {
 class Mesh;

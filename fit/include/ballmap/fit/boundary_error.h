@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "ballmap/core/tet_mesh.h"
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace ballmap {
 

@@ -6,7 +6,7 @@
 #include <array>
 #include <vector>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace ballmap {
 

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "ballmap/fit/tensor_volume.h"
+#include "ballmap/core/tensor_volume.h"
 
 namespace ballmap {
 

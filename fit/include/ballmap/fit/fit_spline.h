@@ -11,7 +11,7 @@
 #include "ballmap/core/tet_mesh.h"
 #include "ballmap/fit/boundary_error.h"
 #include "ballmap/fit/cubed_sphere.h"
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 #include "ballmap/fit/spline_fit.h"
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 #include "ballmap/fit/multipatch_dofs.h"
 
 namespace ballmap {

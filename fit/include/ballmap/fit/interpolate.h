@@ -5,7 +5,7 @@
 
 #include <functional>
 
-#include "ballmap/fit/tensor_volume.h"
+#include "ballmap/core/tensor_volume.h"
 
 namespace ballmap {
 

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace ballmap {
 

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace ballmap {
 

@@ -5,8 +5,8 @@
 
 #include <Eigen/SparseCore>
 
-#include "ballmap/fit/bspline_basis.h"
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/bspline_basis.h"
+#include "ballmap/core/multipatch.h"
 #include "ballmap/fit/multipatch_dofs.h"
 
 namespace ballmap {

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "ballmap/core/tet_mesh.h"
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace ballmap {
 

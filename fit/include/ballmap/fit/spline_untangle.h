@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 #include "ballmap/fit/spline_quality.h"
 
 namespace ballmap {

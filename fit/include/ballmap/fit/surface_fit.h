@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "ballmap/core/tet_mesh.h"
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"
 

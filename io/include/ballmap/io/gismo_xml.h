@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace ballmap {
 

@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "ballmap/core/tet_mesh.h"
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 namespace ballmap {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "ballmap/fit/tensor_volume.h"
+#include "ballmap/core/tensor_volume.h"
 
 namespace ballmap {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "ballmap/fit/multipatch.h"
+#include "ballmap/core/multipatch.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "ballmap/fit/bspline_basis.h"
+#include "ballmap/core/bspline_basis.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "ballmap/fit/bspline_basis.h"
+#include "ballmap/core/bspline_basis.h"
 
 namespace ballmap {
 

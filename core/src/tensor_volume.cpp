@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "ballmap/fit/tensor_volume.h"
+#include "ballmap/core/tensor_volume.h"
 
 #include <stdexcept>
 #include <string>
