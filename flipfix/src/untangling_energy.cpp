@@ -55,7 +55,7 @@ UntanglingEnergy::UntanglingEnergy(const RegionGeometry& region, double theta, d
 double UntanglingEnergy::evaluate(const double* x, double* gradient) const {
   work_ += static_cast<long>(region_.tets.size() + region_.faces.size());
   const std::size_t num_tets = region_.tets.size();
-  tet_energy_.resize(num_tets);
+  tet_value_.resize(num_tets);
   if (gradient) tet_gradient_.resize(num_tets);
   for_each_index(num_tets, num_tets, [&](std::size_t t) {
     const auto& tet = region_.tets[t];
@@ -63,11 +63,11 @@ double UntanglingEnergy::evaluate(const double* x, double* gradient) const {
     Eigen::Matrix<double, 3, 4> X;
     for (int i = 0; i < 4; ++i) X.col(i) = position(x, tet[i]);
     Eigen::Matrix3d dJ;
-    tet_energy_[t] = foldover_free_energy(X * G, theta_, eps_, region_.target_volume[t], gradient ? &dJ : nullptr);
+    tet_value_[t] = foldover_free_energy(X * G, theta_, eps_, region_.target_volume[t], gradient ? &dJ : nullptr);
     if (gradient) tet_gradient_[t] = dJ * G.transpose();  // J = X G, so dE/dX = dE/dJ Gᵀ
   });
   double energy = 0;
-  for (std::size_t t = 0; t < num_tets; ++t) energy += tet_energy_[t];
+  for (std::size_t t = 0; t < num_tets; ++t) energy += tet_value_[t];
   if (gradient)
     for_each_index(static_cast<std::size_t>(region_.num_free), num_tets, [&](std::size_t j) {
       Eigen::Vector3d g = Eigen::Vector3d::Zero();
@@ -95,15 +95,15 @@ UntanglingEnergy::MinDet UntanglingEnergy::min_det(const double* x) const {
   MinDet m{kInf, kInf, kInf};
   work_ += static_cast<long>(region_.tets.size() + region_.faces.size());
   const std::size_t num_tets = region_.tets.size();
-  tet_energy_.resize(num_tets);  // here: det J
+  tet_value_.resize(num_tets);  // each tet's det J
   for_each_index(num_tets, num_tets, [&](std::size_t t) {
     Eigen::Matrix<double, 3, 4> X;
     for (int i = 0; i < 4; ++i) X.col(i) = position(x, region_.tets[t][i]);
-    tet_energy_[t] = (X * region_.jacobian_operator[t]).determinant();
+    tet_value_[t] = (X * region_.jacobian_operator[t]).determinant();
   });
   for (std::size_t t = 0; t < num_tets; ++t) {
-    m.tet = std::min(m.tet, tet_energy_[t]);
-    m.margin = std::min(m.margin, tet_energy_[t] - region_.det_floor[t]);
+    m.tet = std::min(m.tet, tet_value_[t]);
+    m.margin = std::min(m.margin, tet_value_[t] - region_.det_floor[t]);
   }
   for (const auto& face : region_.faces)
     m.face = std::min(m.face, position(x, face[0]).dot(position(x, face[1]).cross(position(x, face[2]))) /

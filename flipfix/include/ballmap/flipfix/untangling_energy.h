@@ -48,8 +48,9 @@ class UntanglingEnergy {
   // The tet corners at each free vertex, in tet order (t * 4 + i for corner i of tet t): free vertex
   // j has corner_[corner_offset_[j] .. corner_offset_[j + 1]).
   std::vector<int> corner_offset_, corner_;
-  // Per-tet scratch of evaluate and min_det (their terms, computed in parallel, summed in order).
-  mutable std::vector<double> tet_energy_;
+  // Per-tet scratch, computed in parallel and then summed in order: the energies (evaluate), the
+  // det J (min_det); and the gradients dE/dX (evaluate).
+  mutable std::vector<double> tet_value_;
   mutable std::vector<Eigen::Matrix<double, 3, 4>, Eigen::aligned_allocator<Eigen::Matrix<double, 3, 4>>> tet_gradient_;
 };
 
