@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // fit_spline, the whole fit as one call: an affine image of the ball is fitted valid and close,
-// given knot lines are kept, the log reports the steps, and bad options are refused.
+// given knot lines are kept, refinement refines and logs it, and bad options are refused.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -88,10 +88,13 @@ TEST(FitSpline, ErrorDrivenKnotLinesRefineWhereTheBoundaryIsFar) {
   EXPECT_TRUE(r.valid);
 }
 
-TEST(FitSpline, KnotLinesNeedTheSevenPatchLayout) {
+TEST(FitSpline, RejectsKnotLinesOnOnePatchAndNoAttempts) {
   const TetMesh ball = ballmap::testing::radial_ball(4);
   SplineFitOptions o = small_fit();
   o.fit.layout = BallLayout::single;
   o.knot_lines = CubedSphereKnots::uniform(4);
   EXPECT_THROW(fit_spline(ball, ball.V, o), std::invalid_argument);
+  SplineFitOptions none = small_fit();
+  none.attempts = 0;
+  EXPECT_THROW(fit_spline(ball, ball.V, none), std::invalid_argument);
 }

@@ -115,6 +115,7 @@ Multipatch layout_of(const SplineFitOptions& options, const CubedSphereKnots& kn
 SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, const SplineFitOptions& options,
                            const std::function<void(const std::string&)>& log) {
   const auto start = std::chrono::steady_clock::now();
+  if (options.attempts < 1) throw std::invalid_argument("fit_spline: attempts must be >= 1");
   SplineFitResult result;
   const double volume = total_volume(TetMesh{source, ball.T});
   const RowMatrixX3i surface = boundary_faces(ball.T);
