@@ -216,6 +216,23 @@ TEST(FlipFix, ChiIsTheRegularizedDeterminant) {
   EXPECT_NEAR(chi_derivative(D, eps), (chi(D + step, eps) - chi(D - step, eps)) / (2 * step), 1e-8);
 }
 
+namespace {
+
+// grad (the energy's gradient at x) against central differences at every stride-th parameter.
+void expect_gradient_matches_finite_differences(const UntanglingEnergy& energy, const std::vector<double>& x,
+                                                const std::vector<double>& grad, std::size_t stride) {
+  for (std::size_t i = 0; i < x.size(); i += stride) {
+    const double step = 1e-7;
+    std::vector<double> plus = x, minus = x;
+    plus[i] += step;
+    minus[i] -= step;
+    const double fd = (energy.evaluate(plus.data(), nullptr) - energy.evaluate(minus.data(), nullptr)) / (2 * step);
+    EXPECT_NEAR(grad[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "parameter " << i;
+  }
+}
+
+}  // namespace
+
 TEST(FlipFix, EnergyGradientMatchesFiniteDifferences) {
   BallCase c = ball_case(4);
   RowMatrixX3d X = c.ball;
@@ -234,14 +251,7 @@ TEST(FlipFix, EnergyGradientMatchesFiniteDifferences) {
   std::vector<double> grad(x.size());
   energy.evaluate(x.data(), grad.data());
   EXPECT_LT(energy.min_det(x.data()).tet, 0.0);
-  for (size_t i = 0; i < x.size(); ++i) {
-    const double step = 1e-7;
-    std::vector<double> plus = x, minus = x;
-    plus[i] += step;
-    minus[i] -= step;
-    const double fd = (energy.evaluate(plus.data(), nullptr) - energy.evaluate(minus.data(), nullptr)) / (2 * step);
-    EXPECT_NEAR(grad[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "parameter " << i;
-  }
+  expect_gradient_matches_finite_differences(energy, x, grad, 1);
 }
 
 // A region of more tets than are evaluated on one thread: its energy and gradient are the same bits
@@ -275,14 +285,7 @@ TEST(FlipFix, LargeRegionEnergyIsTheSameOnAnyNumberOfThreads) {
   EXPECT_EQ(std::memcmp(grad1.data(), grad2.data(), sizeof(double) * grad1.size()), 0);
   EXPECT_EQ(m1.tet, m2.tet);
   EXPECT_EQ(m1.margin, m2.margin);
-  for (std::size_t i = 0; i < x.size(); i += x.size() / 7) {
-    const double step = 1e-7;
-    std::vector<double> plus = x, minus = x;
-    plus[i] += step;
-    minus[i] -= step;
-    const double fd = (energy.evaluate(plus.data(), nullptr) - energy.evaluate(minus.data(), nullptr)) / (2 * step);
-    EXPECT_NEAR(grad1[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "parameter " << i;
-  }
+  expect_gradient_matches_finite_differences(energy, x, grad1, x.size() / 7);
 }
 
 TEST(FlipFix, NothingBadComesBackBitForBit) {
