@@ -200,8 +200,10 @@ DiskIntegrals clipped_disk_integrals(std::span<const Vector2d> polygon, std::spa
         has_arc = true;
       },
       [](const Vector2d&, const Vector2d&) {});
-  if (!has_chord)
+  if (!has_chord) {  // ∂polygon misses the disk: it winds around it once or not at all
     for (const BoundaryPiece& piece : pieces) arcs += angle_between(piece.from, piece.to);
+    arcs = 2 * std::numbers::pi * std::round(arcs / (2 * std::numbers::pi));
+  }
   const double r2 = r * r;
   DiskIntegrals g;
   g.area = sums.twice_area / 2 + r2 * arcs / 2;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// A convex polyhedron as vertex loops of its faces, cut down from a cube by half-spaces; each
-// vertex remembers three planes through it so that it can be recomputed as their intersection.
+// A convex polyhedron cut down from a cube by half-spaces, kept as its vertices: each is the meeting
+// point of three planes, listed counter-clockwise seen from outside (the dual triangulation).
 #pragma once
 
 #include <array>
@@ -20,6 +20,9 @@ struct Plane {
 // An orthonormal pair with e1 × e2 = u, for unit u.
 void plane_frame(const Eigen::Vector3d& u, Eigen::Vector3d& e1, Eigen::Vector3d& e2);
 
+// The vertices and their plane triples form a triangulated sphere (Ray, Sokolov, Lefebvre, Lévy,
+// "Meshless Voronoi on the GPU", ACM TOG 37(6), 2018): a cut removes the vertices outside the new
+// plane and joins the boundary of the hole to it, and the faces are the fans around each plane.
 class ConvexPolyhedron {
  public:
   // A face on planes()[plane]: loop()[begin, begin + size) are its vertices, counter-clockwise
@@ -36,10 +39,11 @@ class ConvexPolyhedron {
 
   // Keeps the part in the half-space of planes[k]. Vertices within a relative 1e-13 of the plane
   // count as on it, so a second copy of a face's plane leaves the polyhedron unchanged. Returns
-  // false if nothing is left.
+  // false if nothing with an interior is left.
   bool cut(int k);
 
-  std::span<const Face> faces() const { return faces_; }
+  // The faces of the current polyhedron (built on the first call after a cut).
+  std::span<const Face> faces();
   std::span<const int> loop() const { return loop_; }
   const Eigen::Vector3d& position(int v) const { return vertex_[v].x; }
   // A plane other than `f` through both vertices a and b (so containing the edge ab), or -1.
@@ -51,27 +55,31 @@ class ConvexPolyhedron {
   struct Vertex {
     Eigen::Vector3d x;
     double scale;               // |x|_1, for the on-plane tolerance
-    std::array<int, 3> planes;  // three planes through x
+    std::array<int, 3> planes;  // the planes through x, counter-clockwise seen from outside
   };
-  struct Crossing {
-    int a, b, v;  // the new vertex v on edge (a, b), a < b
+  // A directed dual edge a → b of vertex v: a vertex with planes (a, b, c) has a → b, b → c and
+  // c → a, and the vertex at the other end of its polyhedron edge on planes a and b has b → a.
+  struct Edge {
+    int a, b, v;
+  };
+  // Around face p, the vertex with planes (p, x, y) (rotated to start at p) is followed by the one
+  // with (p, y, z).
+  struct FanEntry {
+    int x, y, v;
   };
 
-  int crossing_vertex(int a, int b, int k);
-  void add_to_cap(int v);
-  void append_cap(int k);
+  Eigen::Vector3d crossing(const Edge& e, int k) const;
 
   std::span<const Plane> planes_;
-  std::vector<Vertex> vertex_;
-  std::vector<int> live_;       // the vertices of the current faces
-  std::vector<double> side_;    // per vertex: signed distance from the cutting plane (0: on it)
-  std::vector<char> in_cap_;    // per vertex: already collected for the cap face
-  std::vector<Face> faces_, new_faces_;
-  std::vector<int> loop_;       // the faces' loops (an arena; cut appends, set_cube clears)
-  std::vector<int> new_live_, cap_;
-  std::vector<Crossing> crossings_;
-  std::vector<Eigen::Vector2d> cap_point_;
-  std::vector<std::pair<double, int>> cap_order_;
+  std::vector<Vertex> vertex_, next_vertex_;
+  std::vector<double> side_;  // per vertex: signed distance from the cutting plane (0: on it)
+  std::vector<Edge> hole_;
+  bool faces_built_ = false;
+  std::vector<Face> faces_;
+  std::vector<int> loop_;
+  std::vector<int> fan_start_, fill_;
+  std::vector<FanEntry> fan_;
+  std::vector<char> used_;
 };
 
 }  // namespace ballmap::detail
