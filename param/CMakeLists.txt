@@ -16,11 +16,12 @@ add_library(ballmap_param STATIC
   src/harmonic_map.cpp
   # semi-discrete OMT (power_diagram.cpp is the one CGAL-heavy unit)
   src/omt.cpp
+  src/incomplete_cholesky.cpp
   src/power_diagram.cpp
   # the volume-preserving map
   src/volume_param.cpp
 )
 target_include_directories(ballmap_param PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ballmap_param PUBLIC ballmap_core Eigen3::Eigen)
-# CHOLMOD: the sparse Cholesky factorizations (Laplace systems, Newton systems).
+# CHOLMOD: the sparse Cholesky factorizations of the Laplace systems.
 target_link_libraries(ballmap_param PRIVATE CHOLMOD CGAL::CGAL TBB::tbb)

@@ -12,7 +12,6 @@
 #include <tuple>
 #include <utility>
 
-#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -20,6 +19,7 @@
 #include <tbb/task_arena.h>
 
 #include "ballmap/param/ball_cell.h"
+#include "incomplete_cholesky.h"
 #include "power_diagram.h"
 
 namespace ballmap {
@@ -43,6 +43,9 @@ constexpr int kMaxExponent = 50;
 // they take tens to a few hundred); if it is reached, the direction is used as it is and the damped
 // step decides.
 constexpr int kMaxCgSteps = 5000;
+
+// ω of the Newton systems' incomplete Cholesky preconditioner (see newton_direction).
+constexpr double kRelaxation = 0.9;
 
 // The first step tried is 2^kGrowth times the last accepted one (capped at 1).
 constexpr int kGrowth = 2;
@@ -256,10 +259,11 @@ void fix_gauge(SparseMatrix& lower) {
   }
 }
 
-// The Newton direction δh with H δh = w - A (Alg. 3), by conjugate gradients preconditioned with an
-// incomplete Cholesky factorization: for these 3-D graph Laplacians it is several times faster than
-// a complete sparse Cholesky factorization (whose factor fills in heavily). The sites' own order (a
-// mesh's, with its locality) beats AMD here.
+// The Newton direction δh with H δh = w - A (Alg. 3), by conjugate gradients preconditioned with a
+// relaxed modified incomplete Cholesky factorization: for these 3-D graph Laplacians it is several
+// times faster than a complete sparse Cholesky factorization (whose factor fills in heavily). The
+// sites' own order (a mesh's, with its locality) beats AMD here. ω = 1 (row sums kept) breaks down
+// on these nearly singular Laplacians; kRelaxation < 1 keeps most of its gain over IC(0).
 // The solve is inexact, and measured as the Newton iteration measures its residual, relative to
 // the masses: it stops when max_u |(H δh - (w - A))_u| / A_u <= η · max_rel_error with
 // η = min(10⁻⁴, 10⁻² max_rel_error); η proportional to the residual keeps Newton's convergence
@@ -271,14 +275,13 @@ VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorX
   SparseMatrix H = hessian(P, d.cells);
   fix_gauge(H);
   const auto Hfull = H.selfadjointView<Eigen::Lower>();
-  Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>> preconditioner(H);
-  if (preconditioner.info() != Eigen::Success)
-    throw std::runtime_error("semi_discrete_omt: the incomplete Cholesky factorization of the Hessian (eq. 27) failed");
+  const detail::IncompleteCholesky preconditioner(H, kRelaxation);
   const VectorXd inverse_mass = A.cwiseInverse();
   const double target = std::min(1e-4, 1e-2 * max_rel_error) * max_rel_error;
   VectorXd delta = VectorXd::Zero(A.size());
   VectorXd residual = d.volumes - A;
-  VectorXd z = preconditioner.solve(residual);
+  VectorXd z(A.size());
+  preconditioner.solve(residual, z);
   VectorXd p = z, Hp(A.size());
   double rz = residual.dot(z);
   for (int k = 0; k < kMaxCgSteps && residual.cwiseProduct(inverse_mass).cwiseAbs().maxCoeff() > target; ++k) {
@@ -286,7 +289,7 @@ VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorX
     const double alpha = rz / p.dot(Hp);
     delta += alpha * p;
     residual -= alpha * Hp;
-    z = preconditioner.solve(residual);
+    preconditioner.solve(residual, z);
     const double rz_next = residual.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
