@@ -28,24 +28,28 @@ using Tds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase>;
 using RegularTriangulation = CGAL::Regular_triangulation_3<Kernel, Tds>;
 using WeightedPoint = Kernel::Weighted_point_3;
 
-// Inserts the sites in CGAL's spatial order (as its range constructor does) into an empty rt. With
-// stop_at_hidden, stops at the first hidden site (a site that is no vertex on insertion, or that
-// a later site removes) and returns false.
-bool insert_sites(RegularTriangulation& rt, const RowMatrixX3d& P, const Eigen::VectorXd& weights,
-                  bool stop_at_hidden) {
-  const std::size_t n = static_cast<std::size_t>(P.rows());
+// The sites in CGAL's spatial order (as its range constructor inserts them).
+std::vector<std::size_t> spatial_order(const RowMatrixX3d& P) {
   std::vector<Kernel::Point_3> points;
-  points.reserve(n);
-  for (std::size_t u = 0; u < n; ++u) points.emplace_back(P(u, 0), P(u, 1), P(u, 2));
-  std::vector<std::size_t> order(n);
-  for (std::size_t u = 0; u < n; ++u) order[u] = u;
+  points.reserve(P.rows());
+  for (int u = 0; u < P.rows(); ++u) points.emplace_back(P(u, 0), P(u, 1), P(u, 2));
+  std::vector<std::size_t> order(P.rows());
+  for (std::size_t u = 0; u < order.size(); ++u) order[u] = u;
   const auto position = CGAL::make_property_map(points);
   CGAL::spatial_sort(order.begin(), order.end(),
                      CGAL::Spatial_sort_traits_adapter_3<Kernel, decltype(position)>(position));
+  return order;
+}
+
+// Inserts the sites in `order` into an empty rt. With stop_at_hidden, stops at the first hidden
+// site (a site that is no vertex on insertion, or that a later site removes) and returns false.
+bool insert_sites(RegularTriangulation& rt, const RowMatrixX3d& P, const Eigen::VectorXd& weights,
+                  const std::vector<std::size_t>& order, bool stop_at_hidden) {
   RegularTriangulation::Cell_handle hint;
   std::size_t inserted = 0;
   for (std::size_t u : order) {
-    const RegularTriangulation::Vertex_handle v = rt.insert(WeightedPoint(points[u], weights[u]), hint);
+    const RegularTriangulation::Vertex_handle v =
+        rt.insert(WeightedPoint(Kernel::Point_3(P(u, 0), P(u, 1), P(u, 2)), weights[u]), hint);
     ++inserted;
     if (v != RegularTriangulation::Vertex_handle()) {
       v->info() = static_cast<int>(u);
@@ -131,8 +135,12 @@ PowerDiagram::~PowerDiagram() = default;
 bool PowerDiagram::compute(const RowMatrixX3d& P, const Eigen::VectorXd& weights, bool stop_at_hidden) {
   reused_ = triangulation_ && reweight_if_still_regular(triangulation_->rt, weights);
   if (reused_) return true;
+  if (order_.size() != static_cast<std::size_t>(P.rows()) || sorted_points_ != P) {
+    order_ = spatial_order(P);
+    sorted_points_ = P;
+  }
   triangulation_ = std::make_unique<Triangulation>();
-  if (!insert_sites(triangulation_->rt, P, weights, stop_at_hidden)) {
+  if (!insert_sites(triangulation_->rt, P, weights, order_, stop_at_hidden)) {
     triangulation_.reset();
     return false;
   }

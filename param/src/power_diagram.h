@@ -36,7 +36,7 @@ class PowerDiagram {
   // previous call if any). The previous triangulation is kept when it is still the regular one:
   // all points are its vertices and every interior facet is strictly locally regular for the new
   // weights (which characterizes the regular triangulation; a tie rebuilds). Otherwise it is
-  // rebuilt at once (CGAL spatial sort). Either way the adjacency is the same. With
+  // rebuilt at once, in CGAL's spatial order of the points (sorted once for them). Either way the adjacency is the same. With
   // stop_at_hidden, a rebuild stops at the first hidden site and returns false, leaving no
   // diagram (the next call rebuilds); otherwise it returns true.
   bool compute(const RowMatrixX3d& P, const Eigen::VectorXd& weights, bool stop_at_hidden = false);
@@ -49,6 +49,8 @@ class PowerDiagram {
   std::unique_ptr<Triangulation> triangulation_;
   PowerAdjacency adjacency_;
   bool reused_ = false;
+  RowMatrixX3d sorted_points_;  // the points that order_ sorts
+  std::vector<std::size_t> order_;
 };
 
 }  // namespace ballmap::detail
