@@ -252,11 +252,26 @@ std::vector<int> piece_roots(const SparseMatrix& lower) {
 // H_rr e_r e_rᵀ at one vertex r of every piece (1 where H_rr = 0: an isolated empty cell) makes it
 // positive definite without touching its sparsity; as the gradient sums to zero over a piece of
 // non-empty cells (they tile the ball), this is the same as solving with δh_r = 0 there.
-void fix_gauge(SparseMatrix& lower) {
-  for (int r : piece_roots(lower)) {
+// Returns the roots.
+std::vector<int> fix_gauge(SparseMatrix& lower) {
+  std::vector<int> roots = piece_roots(lower);
+  for (int r : roots) {
     double& d = lower.coeffRef(r, r);
     d = d > 0 ? 2 * d : 1;
   }
+  return roots;
+}
+
+// The relative residual max_u |b - H δh|_u / A_u of the Newton system, from the residual
+// `gauged` = b - H' δh of the gauge-fixed H' (fix_gauge), which differs from it at the root r by
+// H_rr δh_r. With one piece (every cell non-empty, as in every Newton iteration) the entries of
+// b - H δh sum to zero (b's do, and H's columns), so its root entry is minus the sum of the others;
+// for several pieces, `gauged` is taken as it is.
+double relative_residual(const VectorXd& gauged, const VectorXd& inverse_mass, const std::vector<int>& roots) {
+  const double others = gauged.cwiseProduct(inverse_mass).cwiseAbs().maxCoeff();
+  if (roots.size() != 1) return others;
+  const int r = roots[0];
+  return std::max(others, std::abs(gauged.sum() - gauged[r]) * inverse_mass[r]);
 }
 
 // The Newton direction δh with H δh = w - A (Alg. 3), by conjugate gradients preconditioned with a
@@ -266,25 +281,25 @@ void fix_gauge(SparseMatrix& lower) {
 // on these nearly singular Laplacians; kRelaxation < 1 keeps most of its gain over IC(0).
 // The solve is inexact, and measured as the Newton iteration measures its residual, relative to
 // the masses: it stops when max_u |(H δh - (w - A))_u| / A_u <= η · max_rel_error with
-// η = min(10⁻⁴, 10⁻² max_rel_error); η proportional to the residual keeps Newton's convergence
+// η = 10⁻² min(1, max_rel_error); η proportional to the residual keeps Newton's convergence
 // quadratic (Dembo–Eisenstat–Steihaug 1982). A Euclidean stopping test would be ruled by the big
 // cells and leave the direction wrong by orders of magnitude on cells 10⁵ times smaller.
 VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorXd& A, double max_rel_error,
                           Work& work) {
   const Clock::time_point start = Clock::now();
   SparseMatrix H = hessian(P, d.cells);
-  fix_gauge(H);
+  const std::vector<int> roots = fix_gauge(H);
   const auto Hfull = H.selfadjointView<Eigen::Lower>();
   const detail::IncompleteCholesky preconditioner(H, kRelaxation);
   const VectorXd inverse_mass = A.cwiseInverse();
-  const double target = std::min(1e-4, 1e-2 * max_rel_error) * max_rel_error;
+  const double target = 1e-2 * std::min(1.0, max_rel_error) * max_rel_error;
   VectorXd delta = VectorXd::Zero(A.size());
   VectorXd residual = d.volumes - A;
   VectorXd z(A.size());
   preconditioner.solve(residual, z);
   VectorXd p = z, Hp(A.size());
   double rz = residual.dot(z);
-  for (int k = 0; k < kMaxCgSteps && residual.cwiseProduct(inverse_mass).cwiseAbs().maxCoeff() > target; ++k) {
+  for (int k = 0; k < kMaxCgSteps && relative_residual(residual, inverse_mass, roots) > target; ++k) {
     Hp.noalias() = Hfull * p;
     const double alpha = rz / p.dot(Hp);
     delta += alpha * p;
