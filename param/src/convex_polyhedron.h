@@ -22,7 +22,7 @@ void plane_frame(const Eigen::Vector3d& u, Eigen::Vector3d& e1, Eigen::Vector3d&
 
 // The vertices and their plane triples form a triangulated sphere (Ray, Sokolov, Lefebvre, Lévy,
 // "Meshless Voronoi on the GPU", ACM TOG 37(6), 2018): a cut removes the vertices outside the new
-// plane and joins the boundary of the hole to it, and the faces are the fans around each plane.
+// plane (or on it) and joins the boundary of the hole to it; the faces are the fans of the planes.
 class ConvexPolyhedron {
  public:
   // A face on planes()[plane]: loop()[begin, begin + size) are its vertices, counter-clockwise
@@ -44,7 +44,7 @@ class ConvexPolyhedron {
 
   // The faces of the current polyhedron (built on the first call after a cut).
   std::span<const Face> faces();
-  std::span<const int> loop() const { return loop_; }
+  std::span<const int> loop() const { return loop_; }  // the faces' vertices, after faces()
   const Eigen::Vector3d& position(int v) const { return vertex_[v].x; }
   // A plane other than `f` through both vertices a and b (so containing the edge ab), or -1.
   int edge_plane(int a, int b, int f) const;
