@@ -47,6 +47,11 @@ constexpr int kMaxCgSteps = 5000;
 // ω of the Newton systems' incomplete Cholesky preconditioner (see newton_direction).
 constexpr double kRelaxation = 0.9;
 
+// The direction to the sized targets (newton_targets) is taken with steps down to
+// 2^-kSizedExponent: a smaller step along it gains too little; the plain Newton direction, whose
+// smaller steps are what KMT's convergence rests on, takes over.
+constexpr int kSizedExponent = 3;
+
 // The first step tried is 2^kGrowth times the last accepted one (capped at 1).
 constexpr int kGrowth = 2;
 
@@ -274,18 +279,52 @@ double relative_residual(const VectorXd& gauged, const VectorXd& inverse_mass, c
   return std::max(others, std::abs(gauged.sum() - gauged[r]) * inverse_mass[r]);
 }
 
-// The Newton direction δh with H δh = w - A (Alg. 3), by conjugate gradients preconditioned with a
+// The volumes T the Newton step aims at. A cell that must grow by a large factor A/w is where the
+// linear model of the volumes fails: its faces must move out by about r((A/w)^(1/3) - 1) (r its
+// size), while the model, whose slope is the cell's area ~3w/r, moves them by r(A/w - 1)/3, far
+// past its neighbours, which it hides. So a growing cell u (w_u < A_u) whose relative error is at
+// most half the largest aims at C_u = w_u (3 (A_u/w_u)^(1/3) - 2) <= A_u, the target of Newton's
+// method on its size w_u^(1/3); the other cells aim at λ A_u, with λ making ΣT = ΣA (w - T must
+// sum to zero, as H's columns do). λ - 1 is held to a quarter of the largest relative error, and
+// to 1, by moving the C_u towards A_u: then, in the linear model, every cell's relative error
+// falls by the factor (1 - 3τ/4) at least (the damping test asks (1 - τ/2)), and no cell is sent
+// to more than twice its mass (where growing cells hold most of the mass, the plain targets are
+// all but kept). As C - A = O((A - w)²/A), so is T - A near the solution, and the convergence
+// stays quadratic.
+VectorXd newton_targets(const VectorXd& w, const VectorXd& A, double max_rel_error) {
+  const int n = static_cast<int>(A.size());
+  VectorXd C = A;
+  std::vector<char> growing(n, 0);  // aims at C_u
+  double deficit = 0, rest = 0;
+  for (int u = 0; u < n; ++u)
+    if (w[u] < A[u] && A[u] - w[u] <= max_rel_error / 2 * A[u]) {
+      growing[u] = 1;
+      C[u] = w[u] * (3 * std::cbrt(A[u] / w[u]) - 2);
+      deficit += A[u] - C[u];
+    } else {
+      rest += A[u];
+    }
+  if (!(deficit > 0) || !(rest > 0)) return A;
+  const double allowed = std::min(deficit, std::min(4.0, max_rel_error) / 4 * rest);
+  const double beta = 1 - allowed / deficit, lambda = 1 + allowed / rest;
+  VectorXd T(n);
+  for (int u = 0; u < n; ++u) T[u] = growing[u] ? C[u] + beta * (A[u] - C[u]) : lambda * A[u];
+  return T;
+}
+
+// The Newton direction δh with H δh = w - T (Alg. 3's w - A; with sized_targets, T from
+// newton_targets), by conjugate gradients preconditioned with a
 // relaxed modified incomplete Cholesky factorization: for these 3-D graph Laplacians it is several
 // times faster than a complete sparse Cholesky factorization (whose factor fills in heavily). The
 // sites' own order (a mesh's, with its locality) beats AMD here. ω = 1 (row sums kept) breaks down
 // on these nearly singular Laplacians; kRelaxation < 1 keeps most of its gain over IC(0).
 // The solve is inexact, and measured as the Newton iteration measures its residual, relative to
-// the masses: it stops when max_u |(H δh - (w - A))_u| / A_u <= η · max_rel_error with
+// the masses: it stops when max_u |(H δh - (w - T))_u| / A_u <= η · max_rel_error with
 // η = 10⁻² min(1, max_rel_error); η proportional to the residual keeps Newton's convergence
 // quadratic (Dembo–Eisenstat–Steihaug 1982). A Euclidean stopping test would be ruled by the big
 // cells and leave the direction wrong by orders of magnitude on cells 10⁵ times smaller.
 VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorXd& A, double max_rel_error,
-                          Work& work) {
+                          bool sized_targets, Work& work) {
   const Clock::time_point start = Clock::now();
   SparseMatrix H = hessian(P, d.cells);
   const std::vector<int> roots = fix_gauge(H);
@@ -294,7 +333,7 @@ VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorX
   const VectorXd inverse_mass = A.cwiseInverse();
   const double target = 1e-2 * std::min(1.0, max_rel_error) * max_rel_error;
   VectorXd delta = VectorXd::Zero(A.size());
-  VectorXd residual = d.volumes - A;
+  VectorXd residual = d.volumes - (sized_targets ? newton_targets(d.volumes, A, max_rel_error) : A);
   VectorXd z(A.size());
   preconditioner.solve(residual, z);
   VectorXd p = z, Hp(A.size());
@@ -389,9 +428,11 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
   report(0);
   int last_exponent = 0;
   Diagram best;
-  while (startable && r.max_rel > options.tolerance && result.iterations < options.max_iterations) {
-    const VectorXd delta = newton_direction(P, current, A, r.max_rel, work);
-    Residual rt, rbest;
+  Residual rbest;
+  // The largest acceptable step 2^-k along delta, k <= cap, searched as above into best/rbest;
+  // -1 if none is found.
+  auto search = [&](const VectorXd& delta, int cap) {
+    Residual rt;
     int rejected = std::max(0, last_exponent - kGrowth) - 1;  // the largest exponent rejected so far
     int exponent = -1;                                         // the smallest accepted
     auto probe = [&](int k) {
@@ -404,16 +445,28 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
       }
     };
     int below_cap = rejected;  // the last exponent rejected before the cap was tried
-    for (int k = rejected + 1, increment = 1; exponent < 0 && rejected < kMaxExponent; k = rejected + increment, increment *= 2) {
-      if (k >= kMaxExponent) below_cap = rejected;
-      probe(std::min(k, kMaxExponent));
+    for (int k = rejected + 1, increment = 1; exponent < 0 && rejected < cap; k = rejected + increment, increment *= 2) {
+      if (k >= cap) below_cap = rejected;
+      probe(std::min(k, cap));
     }
     // In exact arithmetic every step below some τ* > 0 passes (KMT); in doubles the smallest steps'
     // decrease is lost in rounding. If the doubling jumped over the acceptable steps to the cap, the
     // largest of them lies between the last exponent rejected before the cap and the cap.
-    for (int k = below_cap + 1; exponent < 0 && k < kMaxExponent; ++k) probe(k);
+    if (cap == kMaxExponent)
+      for (int k = below_cap + 1; exponent < 0 && k < cap; ++k) probe(k);
+    if (exponent >= 0)
+      while (exponent - rejected > 1) probe((rejected + exponent) / 2);
+    return exponent;
+  };
+  while (startable && r.max_rel > options.tolerance && result.iterations < options.max_iterations) {
+    // The direction to the sized targets first (newton_targets), for steps down to
+    // 2^-kSizedExponent; where they do not reach that far (a start that squeezes cells by orders
+    // of magnitude), the plain Newton direction with the whole search.
+    int exponent = -1;
+    if (last_exponent - kGrowth < kSizedExponent)
+      exponent = search(newton_direction(P, current, A, r.max_rel, true, work), kSizedExponent);
+    if (exponent < 0) exponent = search(newton_direction(P, current, A, r.max_rel, false, work), kMaxExponent);
     if (exponent < 0) break;
-    while (exponent - rejected > 1) probe((rejected + exponent) / 2);
     last_exponent = exponent;
     std::swap(current, best);
     r = rbest;
