@@ -323,27 +323,34 @@ VectorXd newton_targets(const VectorXd& w, const VectorXd& A, double max_rel_err
 // η = 10⁻² min(1, max_rel_error); η proportional to the residual keeps Newton's convergence
 // quadratic (Dembo–Eisenstat–Steihaug 1982). A Euclidean stopping test would be ruled by the big
 // cells and leave the direction wrong by orders of magnitude on cells 10⁵ times smaller.
-VectorXd newton_direction(const RowMatrixX3d& P, const Diagram& d, const VectorXd& A, double max_rel_error,
+// The Newton system of one iterate: H (eq. 27) with its gauge fixed, and its preconditioner.
+struct NewtonSystem {
+  SparseMatrix H;
+  std::vector<int> roots;
+  detail::IncompleteCholesky preconditioner;
+
+  NewtonSystem(const RowMatrixX3d& P, const Diagram& d)
+      : H(hessian(P, d.cells)), roots(fix_gauge(H)), preconditioner(H, kRelaxation) {}
+};
+
+VectorXd newton_direction(const NewtonSystem& system, const Diagram& d, const VectorXd& A, double max_rel_error,
                           bool sized_targets, Work& work) {
   const Clock::time_point start = Clock::now();
-  SparseMatrix H = hessian(P, d.cells);
-  const std::vector<int> roots = fix_gauge(H);
-  const auto Hfull = H.selfadjointView<Eigen::Lower>();
-  const detail::IncompleteCholesky preconditioner(H, kRelaxation);
+  const auto Hfull = system.H.selfadjointView<Eigen::Lower>();
   const VectorXd inverse_mass = A.cwiseInverse();
   const double target = 1e-2 * std::min(1.0, max_rel_error) * max_rel_error;
   VectorXd delta = VectorXd::Zero(A.size());
   VectorXd residual = d.volumes - (sized_targets ? newton_targets(d.volumes, A, max_rel_error) : A);
   VectorXd z(A.size());
-  preconditioner.solve(residual, z);
+  system.preconditioner.solve(residual, z);
   VectorXd p = z, Hp(A.size());
   double rz = residual.dot(z);
-  for (int k = 0; k < kMaxCgSteps && relative_residual(residual, inverse_mass, roots) > target; ++k) {
+  for (int k = 0; k < kMaxCgSteps && relative_residual(residual, inverse_mass, system.roots) > target; ++k) {
     Hp.noalias() = Hfull * p;
     const double alpha = rz / p.dot(Hp);
     delta += alpha * p;
     residual -= alpha * Hp;
-    preconditioner.solve(residual, z);
+    system.preconditioner.solve(residual, z);
     const double rz_next = residual.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
@@ -462,10 +469,13 @@ OmtResult solve(const RowMatrixX3d& P, const VectorXd& A, const OmtOptions& opti
     // The direction to the sized targets first (newton_targets), for steps down to
     // 2^-kSizedExponent; where they do not reach that far (a start that squeezes cells by orders
     // of magnitude), the plain Newton direction with the whole search.
+    const Clock::time_point assembly = Clock::now();
+    const NewtonSystem system(P, current);
+    work.solve_seconds += seconds_since(assembly);
     int exponent = -1;
     if (last_exponent - kGrowth < kSizedExponent)
-      exponent = search(newton_direction(P, current, A, r.max_rel, true, work), kSizedExponent);
-    if (exponent < 0) exponent = search(newton_direction(P, current, A, r.max_rel, false, work), kMaxExponent);
+      exponent = search(newton_direction(system, current, A, r.max_rel, true, work), kSizedExponent);
+    if (exponent < 0) exponent = search(newton_direction(system, current, A, r.max_rel, false, work), kMaxExponent);
     if (exponent < 0) break;
     last_exponent = exponent;
     std::swap(current, best);
