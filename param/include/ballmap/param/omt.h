@@ -58,6 +58,9 @@ struct OmtResult {
 // (gradient eq. 26, Hessian eq. 27), which converges globally, keeps every cell's mass above
 // ε₀ = ½ min(min_u w_u(h⁰), min_u A_u) and ends quadratically. Its damping measures the residual
 // as the stopping test does, max_u |w_u - A_u| / A_u: each step 2^-k shrinks that by (1 - 2^-k/2).
+// A step first aims the cells that must grow at what Newton's method on their size w^(1/3) reaches
+// (not at their masses, past which the linear model throws small cells) and, where that gives no
+// step of 1/8 or more, is KMT's plain Newton step; near the solution the two agree.
 // The start h⁰ is options.initial_heights or Alg. 3's h_u = -|p_u|²/2. If some cell of it is empty
 // (points outside the ball whose Voronoi cells miss it, or a start that hides points), it becomes
 // h_u = -t |p_u|²/2 with t = 1 / max_u |p_u|: the Voronoi diagram of the points t p_u, all in the
