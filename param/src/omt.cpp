@@ -312,17 +312,6 @@ VectorXd newton_targets(const VectorXd& w, const VectorXd& A, double max_rel_err
   return T;
 }
 
-// The Newton direction δh with H δh = w - T (Alg. 3's w - A; with sized_targets, T from
-// newton_targets), by conjugate gradients preconditioned with a
-// relaxed modified incomplete Cholesky factorization: for these 3-D graph Laplacians it is several
-// times faster than a complete sparse Cholesky factorization (whose factor fills in heavily). The
-// sites' own order (a mesh's, with its locality) beats AMD here. ω = 1 (row sums kept) breaks down
-// on these nearly singular Laplacians; kRelaxation < 1 keeps most of its gain over IC(0).
-// The solve is inexact, and measured as the Newton iteration measures its residual, relative to
-// the masses: it stops when max_u |(H δh - (w - T))_u| / A_u <= η · max_rel_error with
-// η = 10⁻² min(1, max_rel_error); η proportional to the residual keeps Newton's convergence
-// quadratic (Dembo–Eisenstat–Steihaug 1982). A Euclidean stopping test would be ruled by the big
-// cells and leave the direction wrong by orders of magnitude on cells 10⁵ times smaller.
 // The Newton system of one iterate: H (eq. 27) with its gauge fixed, and its preconditioner.
 struct NewtonSystem {
   SparseMatrix H;
@@ -333,6 +322,17 @@ struct NewtonSystem {
       : H(hessian(P, d.cells)), roots(fix_gauge(H)), preconditioner(H, kRelaxation) {}
 };
 
+// The Newton direction δh with H δh = w - T (Alg. 3's w - A; with sized_targets, T from
+// newton_targets), by conjugate gradients preconditioned with a relaxed modified incomplete
+// Cholesky factorization: for these 3-D graph Laplacians it is several times faster than a
+// complete sparse Cholesky factorization (whose factor fills in heavily). The sites' own order (a
+// mesh's, with its locality) beats AMD here. ω = 1 (row sums kept) breaks down on these nearly
+// singular Laplacians; kRelaxation < 1 keeps most of its gain over IC(0).
+// The solve is inexact, and measured as the Newton iteration measures its residual, relative to
+// the masses: it stops when max_u |(H δh - (w - T))_u| / A_u <= η · max_rel_error with
+// η = 10⁻² min(1, max_rel_error); η proportional to the residual keeps Newton's convergence
+// quadratic (Dembo–Eisenstat–Steihaug 1982). A Euclidean stopping test would be ruled by the big
+// cells and leave the direction wrong by orders of magnitude on cells 10⁵ times smaller.
 VectorXd newton_direction(const NewtonSystem& system, const Diagram& d, const VectorXd& A, double max_rel_error,
                           bool sized_targets, Work& work) {
   const Clock::time_point start = Clock::now();
