@@ -16,3 +16,9 @@ add_library(ballmap_core STATIC
 )
 target_include_directories(ballmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ballmap_core PUBLIC Eigen3::Eigen OpenMeshCore PRIVATE CGAL::CGAL)
+
+# The Ceres callback that ends the untanglers' solves (flipfix, fit) at a work limit: header-only, a
+# target of its own so that ballmap_core does not need Ceres.
+add_library(ballmap_work_limit INTERFACE)
+target_include_directories(ballmap_work_limit INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/ceres/include)
+target_link_libraries(ballmap_work_limit INTERFACE Ceres::ceres)

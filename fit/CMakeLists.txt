@@ -31,4 +31,4 @@ target_link_libraries(ballmap_fit PRIVATE TBB::tbb)
 target_link_libraries(ballmap_fit PRIVATE CHOLMOD)
 # CGAL: the AABB tree of the input surface for the boundary error of a fit (boundary_error.cpp only).
 target_link_libraries(ballmap_fit PRIVATE CGAL::CGAL)
-target_link_libraries(ballmap_fit PRIVATE Ceres::ceres)  # spline_untangle.cpp
+target_link_libraries(ballmap_fit PRIVATE Ceres::ceres ballmap_work_limit)  # the L-BFGS solves of spline_energy.cpp

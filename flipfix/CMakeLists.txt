@@ -10,4 +10,4 @@ add_library(ballmap_flipfix STATIC
   src/flip_repair.cpp
 )
 target_include_directories(ballmap_flipfix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ballmap_flipfix PUBLIC ballmap_core Eigen3::Eigen PRIVATE Ceres::ceres TBB::tbb)
+target_link_libraries(ballmap_flipfix PUBLIC ballmap_core Eigen3::Eigen PRIVATE Ceres::ceres ballmap_work_limit TBB::tbb)

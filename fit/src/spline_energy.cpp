@@ -14,7 +14,7 @@
 #include <Eigen/LU>
 
 #include "ballmap/core/foldover_free.h"
-#include "ballmap/core/work_limit.h"
+#include "ballmap/ceres/work_limit.h"
 #include "ballmap/fit/gauss_legendre.h"
 #include "ballmap/fit/jacobian_stats.h"
 

@@ -9,7 +9,7 @@
 
 #include "ball_region_manifold.h"
 #include "ballmap/core/foldover_free.h"
-#include "ballmap/core/work_limit.h"
+#include "ballmap/ceres/work_limit.h"
 #include "ballmap/flipfix/untangling_energy.h"
 
 namespace ballmap {

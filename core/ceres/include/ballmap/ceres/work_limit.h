@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // A Ceres iteration callback that ends a solve once an energy's counted work reaches a limit, so
-// the untanglers (flipfix, fit) are bounded by work, not time. Header-only: its users link Ceres.
+// the untanglers (flipfix, fit) are bounded by work, not time (target ballmap_work_limit).
 #pragma once
 
 #include <ceres/iteration_callback.h>
