@@ -38,6 +38,13 @@ namespace ballmap::app {
 
 namespace {
 
+// The report's list of why no surface state was kept, one line each.
+nlohmann::json rejections(const std::vector<SurfaceRejection>& list) {
+  nlohmann::json lines = nlohmann::json::array();
+  for (const SurfaceRejection& r : list) lines.push_back(to_string(r));
+  return lines;
+}
+
 BallLayout parse_layout(const std::string& name) {
   if (name == "seven") return BallLayout::seven;
   if (name == "single") return BallLayout::single;
@@ -210,12 +217,12 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
     const SplineSurfaceFitResult& sf = *r.surface;
     nlohmann::json passes = nlohmann::json::array();
     for (const RegionalPass& p : sf.passes)
-      passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", !p.kept_state.empty()}, {"kept_state", p.kept_state}, {"rejected", p.rejected},
+      passes.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"kept", p.kept_state != SurfaceState::none}, {"kept_state", to_string(p.kept_state)}, {"rejected", rejections(p.rejected)},
                         {"region_max_error_rel_before", p.region_max_before}, {"region_max_error_rel_tried", p.region_max_after},
                         {"boundary_max_error_rel_tried", p.max_after}, {"boundary_rms_error_rel_tried", p.rms_after},
                         {"free_control_points", p.free_control_points}, {"extra_check_points", p.extra_points},
                         {"solves", p.solves}, {"seconds", p.seconds}});
-    surface_fit = {{"kept", sf.improved}, {"kept_state", sf.kept_state}, {"regional_passes", passes},
+    surface_fit = {{"kept", sf.improved}, {"kept_state", to_string(sf.kept_state)}, {"rejected", rejections(sf.rejected)}, {"regional_passes", passes},
                    {"boundary_max_error_rel_before", sf.max_before}, {"boundary_max_error_rel_tried", sf.max_after},
                    {"boundary_rms_error_rel_before", sf.rms_before}, {"boundary_rms_error_rel_tried", sf.rms_after},
                    {"volume_error_rel_before", r.surface_volume_error_before}, {"min_scaled_jacobian_before", r.surface_min_scaled_before},

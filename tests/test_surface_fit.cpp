@@ -67,7 +67,8 @@ TEST(SurfaceFit, PullsABumpBackOntoTheSurface) {
   const SplineSurfaceFitResult r = fit_boundary_to_surface(fit, ball, V, F, kBallVolume, quality, 0.002);
   ASSERT_GT(r.max_before, 0.015);  // of the diagonal 2 (measured: 0.020)
   EXPECT_TRUE(r.improved);
-  EXPECT_TRUE(r.kept_state == "latest" || r.kept_state == "smallest max") << r.kept_state;
+  EXPECT_NE(r.kept_state, SurfaceState::none);
+  EXPECT_TRUE(r.rejected.empty()) << to_string(r.rejected);
   EXPECT_LT(r.max_after, r.max_before / 5);
   EXPECT_LT(r.rms_after, r.rms_before / 5);
   EXPECT_DOUBLE_EQ(r.max_after, spline_boundary_error(fit, V, F).max_rel);
@@ -110,8 +111,8 @@ TEST(SurfaceFit, RegionalPassesGoOnWhereTheWholePassStops) {
   int kept = 0;
   const RegionalPass* last_kept = nullptr;
   for (const RegionalPass& p : b.passes) {
-    EXPECT_EQ(p.rejected.empty(), !p.kept_state.empty());
-    if (p.kept_state.empty()) continue;
+    EXPECT_EQ(p.rejected.empty(), p.kept_state != SurfaceState::none);
+    if (p.kept_state == SurfaceState::none) continue;
     ++kept, last_kept = &p;
     EXPECT_LT(p.region_max_after, p.region_max_before);
   }
@@ -131,7 +132,7 @@ TEST(SurfaceFit, LeavesASplineOnTheSurfaceAndAFoldedOneUntouched) {
   const SplineSurfaceFitResult r = fit_boundary_to_surface(exact, ball, V, F, kBallVolume, exact_quality, 0.002);
   EXPECT_LT(r.max_before, 0.002);
   EXPECT_FALSE(r.improved);
-  EXPECT_TRUE(r.kept_state.empty());
+  EXPECT_EQ(r.kept_state, SurfaceState::none);
   EXPECT_EQ(r.free_control_points, 0);
   expect_same_controls(exact, ball);
 

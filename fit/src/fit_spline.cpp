@@ -196,15 +196,18 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
                                                               options.surface_above, options.refinement.above);
     if (sf.free_control_points > 0) {
       say(log, "surface: ",
-          sf.improved ? (sf.kept_state == "latest" ? std::string("kept") : "kept the state with the " + sf.kept_state)
-                      : "not kept (" + sf.rejected + ")",
+          sf.improved ? (sf.kept_state == SurfaceState::latest ? std::string("kept")
+                                                               : "kept the state with the " + std::string(to_string(sf.kept_state)))
+                      : "not kept (" + to_string(sf.rejected) + ")",
           ": boundary max ", sf.max_before, " -> ", sf.max_after, ", rms ", sf.rms_before, " -> ", sf.rms_after,
           " of the diagonal, ", sf.free_control_points, " free control points, ", sf.samples, " boundary points, ", sf.solves,
           " solves, ", sf.regions, " regional passes, ", sf.repair_rounds, " untangling rounds between the nodes, ", sf.work,
           " point evaluations, ", sf.seconds, " s");
       for (const RegionalPass& p : sf.passes)
         say(log, "regional pass at (", p.center.x(), ", ", p.center.y(), ", ", p.center.z(), "): ",
-            !p.kept_state.empty() ? "kept (" + p.kept_state + ")" : "not kept (" + p.rejected + ")", ": max in the region ",
+            p.kept_state != SurfaceState::none ? "kept (" + std::string(to_string(p.kept_state)) + ")"
+                                               : "not kept (" + to_string(p.rejected) + ")",
+            ": max in the region ",
             p.region_max_before, " -> ", p.region_max_after, ", boundary max ", p.max_after, ", rms ", p.rms_after, ", ",
             p.free_control_points, " free control points, ", p.extra_points, " points between the nodes in the check grid, ",
             p.solves, " solves, ", p.seconds, " s");

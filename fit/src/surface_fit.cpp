@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -217,7 +218,8 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
   // The latest valid state, else the fallback: written back if its boundary max falls, its rms does
   // not rise and spline_quality finds det J > 0 everywhere (after untangle_between_nodes where
   // its certificate finds folds between the check points).
-  const std::vector<std::pair<const std::vector<double>*, const char*>> states{{&valid, "latest"}, {&best, "smallest max"}};
+  const std::vector<std::pair<const std::vector<double>*, SurfaceState>> states{{&valid, SurfaceState::latest},
+                                                                                 {&best, SurfaceState::smallest_max}};
   for (const auto& [state, name] : states) {
     if (state->empty()) continue;
     Multipatch candidate = with_unknowns(fit, points, *state);
@@ -234,19 +236,20 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
       const std::vector<double> a2 = surface.squared_distances(boundary_points(candidate, used));
       r.region_max_after = std::sqrt(*std::max_element(a2.begin(), a2.end())) / before.diagonal;
     }
-    const auto number = [](double v) { return std::to_string(v); };
-    std::string why;
+    using Reason = SurfaceRejection::Reason;
+    std::optional<SurfaceRejection> why;
+    const long folded = q.gauss.nonpositive + q.nodes.nonpositive;
     if (region && r.region_max_after >= region_before)
-      why = "the max in the region would not fall (" + number(region_before) + " -> " + number(r.region_max_after) + ")";
+      why = SurfaceRejection{name, Reason::region_max_not_falling, region_before, r.region_max_after, 0};
     else if (region ? after.max_rel > before.max_rel : after.max_rel >= before.max_rel)
-      why = "the boundary max would not fall (" + number(before.max_rel) + " -> " + number(after.max_rel) + ")";
+      why = SurfaceRejection{name, Reason::max_not_falling, before.max_rel, after.max_rel, 0};
     else if (after.rms_rel > before.rms_rel)
-      why = "the boundary rms would rise (" + number(before.rms_rel) + " -> " + number(after.rms_rel) + ")";
-    else if (q.gauss.nonpositive + q.nodes.nonpositive > 0)
-      why = "det J <= 0 at " + std::to_string(q.gauss.nonpositive + q.nodes.nonpositive) + " points";
+      why = SurfaceRejection{name, Reason::rms_rising, before.rms_rel, after.rms_rel, 0};
+    else if (folded > 0)
+      why = SurfaceRejection{name, Reason::folded_points, 0, 0, folded};
     else if (q.certificate.negative > quality.certificate.negative)
-      why = "the certificate finds " + std::to_string(q.certificate.negative) + " negative elements";
-    if (why.empty()) {
+      why = SurfaceRejection{name, Reason::negative_elements, 0, 0, q.certificate.negative};
+    if (!why) {
       fit = std::move(candidate);
       quality = std::move(q);
       r.improved = true;
@@ -254,13 +257,43 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
       r.rejected.clear();
       break;
     }
-    r.rejected += (r.rejected.empty() ? "" : "; ") + std::string(name) + ": " + why;
+    r.rejected.push_back(*why);
   }
   r.seconds = seconds();
   return r;
 }
 
 }  // namespace
+
+const char* to_string(SurfaceState state) {
+  switch (state) {
+    case SurfaceState::latest: return "latest";
+    case SurfaceState::smallest_max: return "smallest max";
+    case SurfaceState::none: break;
+  }
+  return "none";
+}
+
+std::string to_string(const SurfaceRejection& r) {
+  const auto change = [&] { return " (" + std::to_string(r.before) + " -> " + std::to_string(r.after) + ")"; };
+  std::string why;
+  switch (r.reason) {
+    case SurfaceRejection::Reason::region_max_not_falling: why = "the max in the region would not fall" + change(); break;
+    case SurfaceRejection::Reason::max_not_falling: why = "the boundary max would not fall" + change(); break;
+    case SurfaceRejection::Reason::rms_rising: why = "the boundary rms would rise" + change(); break;
+    case SurfaceRejection::Reason::folded_points: why = "det J <= 0 at " + std::to_string(r.count) + " points"; break;
+    case SurfaceRejection::Reason::negative_elements:
+      why = "the certificate finds " + std::to_string(r.count) + " negative elements";
+      break;
+  }
+  return std::string(to_string(r.state)) + ": " + why;
+}
+
+std::string to_string(const std::vector<SurfaceRejection>& rejections) {
+  std::string s;
+  for (const SurfaceRejection& r : rejections) s += (s.empty() ? "" : "; ") + to_string(r);
+  return s;
+}
 
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,

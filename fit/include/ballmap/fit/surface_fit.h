@@ -16,6 +16,29 @@ namespace ballmap {
 // Work limit of fit_boundary_to_surface (untangle_spline's unit).
 inline constexpr long kSurfaceWork = 4'000'000'000;
 
+// The state of a surface pass that was written back: none, the latest valid state, or the valid
+// state with the smallest boundary max (the fallback where the latest raises it).
+enum class SurfaceState { none, latest, smallest_max };
+
+// Why a state of a surface pass was not written back, with the figures that decided it: the max in
+// the pass's region or the whole boundary's max would not fall, its rms would rise (before ->
+// after, relative to the diagonal), det J <= 0 at `count` check points, or the certificate proves
+// `count` elements negative.
+struct SurfaceRejection {
+  enum class Reason { region_max_not_falling, max_not_falling, rms_rising, folded_points, negative_elements };
+  SurfaceState state = SurfaceState::latest;
+  Reason reason = Reason::max_not_falling;
+  double before = 0, after = 0;  // the figures compared (the first three reasons)
+  long count = 0;                // points or elements (the last two)
+};
+
+// "latest", "smallest max", "none".
+const char* to_string(SurfaceState state);
+// One line, e.g. "latest: the boundary max would not fall (0.012 -> 0.013)"; a list: the lines
+// joined by "; ".
+std::string to_string(const SurfaceRejection& rejection);
+std::string to_string(const std::vector<SurfaceRejection>& rejections);
+
 // One regional pass of fit_boundary_to_surface.
 struct RegionalPass {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // the worst boundary point it started from
@@ -23,14 +46,14 @@ struct RegionalPass {
   double max_after = 0, rms_after = 0;  // the whole boundary's, of the state written back, else the last tried
   int free_control_points = 0, solves = 0;
   double seconds = 0;
-  std::string kept_state;  // the state written back (see SplineSurfaceFitResult), else empty
-  std::string rejected;  // why no state was written back, else empty
+  SurfaceState kept_state = SurfaceState::none;  // the state written back
+  std::vector<SurfaceRejection> rejected;        // why no state was written back (each state tried, in order)
   int extra_points = 0;  // points between the check points an earlier try at this region folded, in its check grid
 };
 
 struct SplineSurfaceFitResult {
   bool improved = false;
-  std::string kept_state;  // the state written back: "latest" or "smallest max" (the fallback); else empty
+  SurfaceState kept_state = SurfaceState::none;  // the state written back
   double max_before = 0, max_after = 0, rms_before = 0, rms_after = 0;  // spline_boundary_error's, relative (after: of the state written back, else the last tried)
   int free_control_points = 0;
   long samples = 0;        // boundary samples in the energy
@@ -39,7 +62,7 @@ struct SplineSurfaceFitResult {
   int regions = 0;  // regional passes kept
   std::vector<RegionalPass> passes;  // every regional pass tried, in order
   double region_max_before = 0, region_max_after = 0;  // a single regional pass's (see RegionalPass)
-  std::string rejected;  // why no state was written back (each state's reason, in the order tried), else empty
+  std::vector<SurfaceRejection> rejected;  // why no state was written back (each state tried, in order); empty if one was
   int repair_rounds = 0;  // untangle_between_nodes rounds on the states tried
   long work = 0;
   double seconds = 0;
