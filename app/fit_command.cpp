@@ -272,6 +272,13 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
                       {"certificate_repair", certificate_repair},
                       {"improve", improve},
                       {"surface", surface_fit},
+                      {"phase_seconds",
+                       {{"refinement", r.phase_seconds.refinement},
+                        {"least_squares", r.phase_seconds.least_squares},
+                        {"untangling", r.phase_seconds.untangling},
+                        {"quality", r.phase_seconds.quality},
+                        {"surface", r.phase_seconds.surface},
+                        {"boundary", r.phase_seconds.boundary}}},
                       {"seconds", seconds}};
   char line[256];
   std::snprintf(line, sizeof line,

@@ -162,6 +162,26 @@ for r in rows:
         r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
         f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], before, f["nonpositive_jacobian_points"],
         c["certified"], c["elements"], c["negative"], c["min_det_j_lower_bound"], l2, h1, g.get("seconds", 0), done_when(f, g)))
+md += ["", "Fit time per phase (seconds; the fit's phase_seconds): the refinement's least-squares fits, the"
+       " attempts' least squares, their untangling (with quality checks and certificate repair), the quality"
+       " pass, the surface pass, the final boundary error; the median and largest fit time below the table.", "",
+       "| model | refinement | least squares | untangling | quality | surface | boundary | fit |",
+       "|---|---|---|---|---|---|---|---|"]
+fit_seconds = []
+for r in rows:
+    if "failed" in r or "fit" not in r or "phase_seconds" not in r["fit"]:
+        continue
+    f = r["fit"]
+    p = f["phase_seconds"]
+    fit_seconds.append(f["seconds"])
+    md.append("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |" % (
+        r["model"], p["refinement"], p["least_squares"], p["untangling"], p["quality"], p["surface"], p["boundary"],
+        f["seconds"]))
+if fit_seconds:
+    fit_seconds.sort()
+    m = len(fit_seconds)
+    median = fit_seconds[m // 2] if m % 2 else 0.5 * (fit_seconds[m // 2 - 1] + fit_seconds[m // 2])
+    md += ["", "Fit time: median %.0f s, largest %.0f s over %d models." % (median, fit_seconds[-1], m)]
 md += ["", "Fitting the harmonic map vs the OMT map (same layout and control points; both before the surface pass).", "",
        "| model | boundary rms harmonic / OMT | boundary max harmonic / OMT | volume error harmonic / OMT | min scaled J harmonic / OMT | det J ≤ 0 points harmonic / OMT |",
        "|---|---|---|---|---|---|"]

@@ -18,6 +18,11 @@ namespace ballmap {
 
 namespace {
 
+// Seconds since `start`.
+double since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 // A log line from stream pieces.
 template <class... Parts>
 void say(const std::function<void(const std::string&)>& log, const Parts&... parts) {
@@ -129,7 +134,9 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
     knots = *options.knot_lines;
     layout = cubed_sphere_ball(options.fit.degree, knots);
   } else if (options.fit.layout == BallLayout::seven && options.refinement.above > 0) {
+    const auto t = std::chrono::steady_clock::now();
     last_fit = refine_knot_lines(ball, source, surface, diagonal, options, layout, knots, result.refinement_max_errors, log);
+    result.phase_seconds.refinement = since(t);
   }
 
   // The attempts, on the refined layout first; if folds survive every attempt there (refined
@@ -154,10 +161,14 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
         m = std::move(last_fit->spline), s = last_fit->stats;
         last_fit.reset();
       } else {
+        const auto t = std::chrono::steady_clock::now();
         m = fit_inverse_map(ball, source, layout, fit, &s);
+        result.phase_seconds.least_squares += since(t);
       }
       result.smoothing_tried.push_back(fit.smoothing);
+      const auto t = std::chrono::steady_clock::now();
       Attempt a = run_attempt(std::move(m), s, layout, volume, fit.smoothing, diagonal, log);
+      result.phase_seconds.untangling += since(t);
       const long after = a.quality.folds();
       if (!kept || after < folds) {
         kept = std::move(a), folds = after, result.smoothing = fit.smoothing;
@@ -179,6 +190,7 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
   // Quality: where the valid fit comes close to collapse, the interior control points nearby
   // minimize the barrier.
   if (folds == 0 && options.improve_below > 0) {
+    const auto t = std::chrono::steady_clock::now();
     const SplineImproveResult i = improve_spline(result.spline, result.layout, volume, result.quality, options.improve_below);
     if (i.free_control_points > 0) {
       say(log, "quality: ", i.improved ? "kept" : "not kept (the min scaled Jacobian would fall)", ": smallest volume ratio ",
@@ -187,9 +199,11 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
           i.seconds, " s");
       result.improve = i;
     }
+    result.phase_seconds.quality = since(t);
   }
   // Boundary fidelity: the surface pass and its regional passes.
   if (folds == 0 && options.surface_above > 0) {
+    const auto t = std::chrono::steady_clock::now();
     result.surface_volume_error_before = result.quality.volume_error_rel;
     result.surface_min_scaled_before = std::min(result.quality.gauss.min_scaled, result.quality.nodes.min_scaled);
     const SplineSurfaceFitResult sf = fit_boundary_to_surface(result.spline, result.layout, source, surface, volume, result.quality,
@@ -213,10 +227,13 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
             p.solves, " solves, ", p.seconds, " s");
       result.surface = sf;
     }
+    result.phase_seconds.surface = since(t);
   }
+  const auto t = std::chrono::steady_clock::now();
   result.boundary = spline_boundary_error(result.spline, source, surface);
+  result.phase_seconds.boundary = since(t);
   result.valid = result.quality.gauss.nonpositive + result.quality.nodes.nonpositive == 0 && result.quality.certificate.positive();
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = since(start);
   return result;
 }
 

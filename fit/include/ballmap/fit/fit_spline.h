@@ -73,6 +73,12 @@ struct SplineFitResult {
   double surface_volume_error_before = 0, surface_min_scaled_before = 0;  // before the surface pass
   BoundaryError boundary;  // of the final spline against the input surface
   bool valid = false;      // det J > 0 at every check point and proved on every element
+  // Wall seconds per step, over all attempts: the refinement's least-squares fits and boundary
+  // errors; the attempts' least-squares fits; their quality checks, untangling and certificate
+  // repair; the quality pass; the surface pass; the final boundary error.
+  struct PhaseSeconds {
+    double refinement = 0, least_squares = 0, untangling = 0, quality = 0, surface = 0, boundary = 0;
+  } phase_seconds;
   double seconds = 0;
 };
 
