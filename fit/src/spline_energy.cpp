@@ -67,112 +67,114 @@ bool same_bases(const TensorVolume& a, const TensorVolume& b) {
 }  // namespace
 
 template <class F>
-void SplineEnergy::for_each_element(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const {
+void SplineEnergy::for_each_element(int p, int row_j, int row_k, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad,
+                                    F&& f) const {
   const PatchPoints& P = points_[p];
   const TensorVolume& V = fit_.patches[p];
   const DirectionTable &tu = P.dirs[0], &tv = P.dirs[1], &tw = P.dirs[2];
   const int n = n_, m0 = static_cast<int>(tu.value.rows()), m1 = static_cast<int>(tv.value.rows());
   const int m2 = static_cast<int>(tw.value.rows());
   const int nu = static_cast<int>(tu.node.size()), nv = static_cast<int>(tv.node.size());
-  const int nw = static_cast<int>(tw.node.size());
   using Vectors = std::vector<Eigen::Vector3d>;
   Vectors local(m0 * m1 * m2), S0(n * m1 * m2), S1(n * m1 * m2), T00(n * n * m2), T01(n * n * m2), T10(n * n * m2);
   std::vector<Eigen::Matrix3d> G(n * n * n);
-  for (int ek = 0; ek < nw; ek += n)
-    for (int ej = 0; ej < nv; ej += n)
-      for (int ei = 0; ei < nu; ei += n) {
-        if (!P.in_energy[ei / n + P.elements[0] * (ej / n + P.elements[1] * (ek / n))]) continue;
-        const int f0 = tu.first[ei], f1 = tv.first[ej], f2 = tw.first[ek];
-        for (int c = 0; c < m2; ++c)
-          for (int b = 0; b < m1; ++b)
-            for (int a = 0; a < m0; ++a)
-              local[a + m0 * (b + m1 * c)] = controls.row(V.index(f0 + a, f1 + b, f2 + c)).transpose();
-        // S·(qi, b, c) = Σ_a (N, N')_a(u_qi) P_abc; T··(qi, qj, c) = Σ_b ...; J columns = Σ_c ...
-        for (int c = 0; c < m2; ++c)
-          for (int b = 0; b < m1; ++b)
-            for (int qi = 0; qi < n; ++qi) {
-              Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
-              for (int a = 0; a < m0; ++a) {
-                s0 += tu.value(a, ei + qi) * local[a + m0 * (b + m1 * c)];
-                s1 += tu.slope(a, ei + qi) * local[a + m0 * (b + m1 * c)];
-              }
-              S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
-            }
-        for (int c = 0; c < m2; ++c)
-          for (int qj = 0; qj < n; ++qj)
-            for (int qi = 0; qi < n; ++qi) {
-              Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
-              for (int b = 0; b < m1; ++b) {
-                const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
-                t00 += nb * S0[qi + n * (b + m1 * c)];
-                t01 += db * S0[qi + n * (b + m1 * c)];
-                t10 += nb * S1[qi + n * (b + m1 * c)];
-              }
-              const int t = qi + n * (qj + n * c);
-              T00[t] = t00, T01[t] = t01, T10[t] = t10;
-            }
-        for (int qk = 0; qk < n; ++qk)
-          for (int qj = 0; qj < n; ++qj)
-            for (int qi = 0; qi < n; ++qi) {
-              Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
-              for (int c = 0; c < m2; ++c) {
-                const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
-                const int t = qi + n * (qj + n * c);
-                J_fit.col(0) += nc * T10[t];
-                J_fit.col(1) += nc * T01[t];
-                J_fit.col(2) += dc * T00[t];
-              }
-              const int g = (ei + qi) + nu * ((ej + qj) + nv * (ek + qk));
-              Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
-              Gq.setZero();
-              f(g, J_fit * P.normalize[g], Gq);
-            }
-        if (!grad) continue;
-        // The transpose: T··(qi, qj, c) = Σ_qk (N, N')_c(w_qk) G columns, S·(qi, b, c) = Σ_qj ..., then Σ_qi.
-        for (int c = 0; c < m2; ++c)
-          for (int qj = 0; qj < n; ++qj)
-            for (int qi = 0; qi < n; ++qi) {
-              Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
-              for (int qk = 0; qk < n; ++qk) {
-                const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
-                const Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
-                t10 += nc * Gq.col(0);
-                t01 += nc * Gq.col(1);
-                t00 += dc * Gq.col(2);
-              }
-              const int t = qi + n * (qj + n * c);
-              T00[t] = t00, T01[t] = t01, T10[t] = t10;
-            }
-        for (int c = 0; c < m2; ++c)
-          for (int b = 0; b < m1; ++b)
-            for (int qi = 0; qi < n; ++qi) {
-              Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
-              for (int qj = 0; qj < n; ++qj) {
-                const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
-                const int t = qi + n * (qj + n * c);
-                s0 += nb * T00[t] + db * T01[t];
-                s1 += nb * T10[t];
-              }
-              S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
-            }
-        for (int c = 0; c < m2; ++c)
-          for (int b = 0; b < m1; ++b)
-            for (int a = 0; a < m0; ++a) {
-              Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-              for (int qi = 0; qi < n; ++qi)
-                sum += tu.value(a, ei + qi) * S0[qi + n * (b + m1 * c)] + tu.slope(a, ei + qi) * S1[qi + n * (b + m1 * c)];
-              grad->row(V.index(f0 + a, f1 + b, f2 + c)) += sum.transpose();
-            }
-      }
+  const int count0 = V.count(0);
+  const int ej = row_j * n, ek = row_k * n;
+  for (int ei = 0; ei < nu; ei += n) {
+    if (!P.in_energy[ei / n + P.elements[0] * (row_j + P.elements[1] * row_k)]) continue;
+    const int f0 = tu.first[ei], f1 = tv.first[ej], f2 = tw.first[ek];
+    for (int c = 0; c < m2; ++c)
+      for (int b = 0; b < m1; ++b)
+        for (int a = 0; a < m0; ++a)
+          local[a + m0 * (b + m1 * c)] = controls.row(V.index(f0 + a, f1 + b, f2 + c)).transpose();
+    // S·(qi, b, c) = Σ_a (N, N')_a(u_qi) P_abc; T··(qi, qj, c) = Σ_b ...; J columns = Σ_c ...
+    for (int c = 0; c < m2; ++c)
+      for (int b = 0; b < m1; ++b)
+        for (int qi = 0; qi < n; ++qi) {
+          Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+          for (int a = 0; a < m0; ++a) {
+            s0 += tu.value(a, ei + qi) * local[a + m0 * (b + m1 * c)];
+            s1 += tu.slope(a, ei + qi) * local[a + m0 * (b + m1 * c)];
+          }
+          S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
+        }
+    for (int c = 0; c < m2; ++c)
+      for (int qj = 0; qj < n; ++qj)
+        for (int qi = 0; qi < n; ++qi) {
+          Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+          for (int b = 0; b < m1; ++b) {
+            const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
+            t00 += nb * S0[qi + n * (b + m1 * c)];
+            t01 += db * S0[qi + n * (b + m1 * c)];
+            t10 += nb * S1[qi + n * (b + m1 * c)];
+          }
+          const int t = qi + n * (qj + n * c);
+          T00[t] = t00, T01[t] = t01, T10[t] = t10;
+        }
+    for (int qk = 0; qk < n; ++qk)
+      for (int qj = 0; qj < n; ++qj)
+        for (int qi = 0; qi < n; ++qi) {
+          Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
+          for (int c = 0; c < m2; ++c) {
+            const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
+            const int t = qi + n * (qj + n * c);
+            J_fit.col(0) += nc * T10[t];
+            J_fit.col(1) += nc * T01[t];
+            J_fit.col(2) += dc * T00[t];
+          }
+          const int g = (ei + qi) + nu * ((ej + qj) + nv * (ek + qk));
+          Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
+          Gq.setZero();
+          f(g, J_fit * P.normalize[g], Gq);
+        }
+    if (!grad) continue;
+    // The transpose: T··(qi, qj, c) = Σ_qk (N, N')_c(w_qk) G columns, S·(qi, b, c) = Σ_qj ..., then Σ_qi.
+    for (int c = 0; c < m2; ++c)
+      for (int qj = 0; qj < n; ++qj)
+        for (int qi = 0; qi < n; ++qi) {
+          Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+          for (int qk = 0; qk < n; ++qk) {
+            const double nc = tw.value(c, ek + qk), dc = tw.slope(c, ek + qk);
+            const Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
+            t10 += nc * Gq.col(0);
+            t01 += nc * Gq.col(1);
+            t00 += dc * Gq.col(2);
+          }
+          const int t = qi + n * (qj + n * c);
+          T00[t] = t00, T01[t] = t01, T10[t] = t10;
+        }
+    for (int c = 0; c < m2; ++c)
+      for (int b = 0; b < m1; ++b)
+        for (int qi = 0; qi < n; ++qi) {
+          Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+          for (int qj = 0; qj < n; ++qj) {
+            const double nb = tv.value(b, ej + qj), db = tv.slope(b, ej + qj);
+            const int t = qi + n * (qj + n * c);
+            s0 += nb * T00[t] + db * T01[t];
+            s1 += nb * T10[t];
+          }
+          S0[qi + n * (b + m1 * c)] = s0, S1[qi + n * (b + m1 * c)] = s1;
+        }
+    for (int c = 0; c < m2; ++c)
+      for (int b = 0; b < m1; ++b)
+        for (int a = 0; a < m0; ++a) {
+          Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+          for (int qi = 0; qi < n; ++qi)
+            sum += tu.value(a, ei + qi) * S0[qi + n * (b + m1 * c)] + tu.slope(a, ei + qi) * S1[qi + n * (b + m1 * c)];
+          grad->row(f0 + a + count0 * (b + m1 * c)) += sum.transpose();
+        }
+  }
 }
 
 template <class F>
-void SplineEnergy::for_each_active_point(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const {
+void SplineEnergy::for_each_active_point(int p, int first, int last, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad,
+                                         F&& f) const {
   const PatchPoints& P = points_[p];
   const TensorVolume& V = fit_.patches[p];
   std::vector<Eigen::Vector3d> dN;
   std::vector<int> control;
-  for (const ActivePoint& A : P.active) {
+  for (int i = first; i < last; ++i) {
+    const ActivePoint& A = P.active[i];
     const std::array<DirectionTable, 3>& t = P.checks[A.grid].dirs;
     const int mu = static_cast<int>(t[0].node.size()), mv = static_cast<int>(t[1].node.size());
     node_gradients(V, t, A.point % mu, (A.point / mu) % mv, A.point / (mu * mv), dN, control);
@@ -185,50 +187,104 @@ void SplineEnergy::for_each_active_point(int p, const Eigen::MatrixX3d& controls
   }
 }
 
+std::vector<SplineEnergy::Task> SplineEnergy::tasks() const {
+  std::vector<Task> tasks;
+  for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
+    const PatchPoints& P = points_[p];
+    for (int k = 0; k < P.elements[2]; ++k)
+      for (int j = 0; j < P.elements[1]; ++j) {
+        const auto row = P.in_energy.begin() + P.elements[0] * (j + P.elements[1] * k);
+        if (std::find(row, row + P.elements[0], 1) != row + P.elements[0]) tasks.push_back({p, Task::Kind::row, j, k});
+      }
+    const int active = static_cast<int>(P.active.size());
+    for (int a = 0; a < active; a += kActiveChunk) tasks.push_back({p, Task::Kind::active, a, std::min(a + kActiveChunk, active)});
+    if (surface_ && !(*surface_)[p].empty()) tasks.push_back({p, Task::Kind::surface, 0, 0});
+  }
+  return tasks;
+}
+
 double SplineEnergy::evaluate(const double* x, double eps, double* gradient) const {
   const int n = static_cast<int>(points_.size());
-  std::vector<double> energy(n, 0.0);
-  std::vector<long> terms(n, 0);
-  std::vector<Eigen::MatrixX3d> grad(gradient ? n : 0);
-  tbb::parallel_for(0, n, [&](int p) {
+  std::vector<Eigen::MatrixX3d> C(n);
+  for (int p = 0; p < n; ++p) C[p] = controls(p, x);
+  const std::vector<Task> tasks = this->tasks();
+  // Each task sums into its own energy, term count and gradient: an element row's gradient over
+  // the control rows it touches (V.count(0) × (p+1)² rows, u fastest), the others' over the patch.
+  std::vector<double> energy(tasks.size(), 0.0);
+  std::vector<long> terms(tasks.size(), 0);
+  std::vector<Eigen::MatrixX3d> grad(gradient ? tasks.size() : 0);
+  tbb::parallel_for(size_t{0}, tasks.size(), [&](size_t t) {
+    const Task& task = tasks[t];
+    const int p = task.patch;
     const PatchPoints& P = points_[p];
-    if (gradient) grad[p].setZero(fit_.patches[p].control.rows(), 3);
-    const Eigen::MatrixX3d C = controls(p, x);
+    const TensorVolume& V = fit_.patches[p];
+    Eigen::MatrixX3d* g = gradient ? &grad[t] : nullptr;
     // Adds w E(J) for J = J_fit · normalize and sets dJ_fit = dE/dJ_fit.
     const auto term = [&](const Eigen::Matrix3d& J, const Eigen::Matrix3d& normalize, double w, Eigen::Matrix3d& dJ_fit) {
       Eigen::Matrix3d dJ;
-      energy[p] += foldover_free_energy(J, kTheta, eps, w, gradient ? &dJ : nullptr);
-      ++terms[p];
+      energy[t] += foldover_free_energy(J, kTheta, eps, w, gradient ? &dJ : nullptr);
+      ++terms[t];
       if (gradient) dJ_fit = dJ * normalize.transpose();
     };
-    for_each_element(p, C, gradient ? &grad[p] : nullptr, [&](int g, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
-      term(J, P.normalize[g], P.weight[g], dJ_fit);
-    });
-    for_each_active_point(p, C, gradient ? &grad[p] : nullptr,
-                          [&](const ActivePoint& A, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
-                            term(J, A.normalize, A.weight, dJ_fit);
-                          });
-    if (surface_)
-      for (const SurfaceSample& S : (*surface_)[p]) {
-        Eigen::Vector3d r = -S.target;
-        for (size_t i = 0; i < S.control.size(); ++i) r += S.value[i] * C.row(S.control[i]).transpose();
-        const double rn = S.normal.dot(r);
-        energy[p] += S.weight * (rn * rn + kPointToPoint * r.squaredNorm());
-        ++terms[p];
-        if (gradient) {
-          const Eigen::Vector3d g = 2 * S.weight * (rn * S.normal + kPointToPoint * r);
-          for (size_t i = 0; i < S.control.size(); ++i) grad[p].row(S.control[i]) += S.value[i] * g.transpose();
+    switch (task.kind) {
+      case Task::Kind::row:
+        if (g) g->setZero(static_cast<Eigen::Index>(V.count(0)) * P.dirs[1].value.rows() * P.dirs[2].value.rows(), 3);
+        for_each_element(p, task.a, task.b, C[p], g, [&](int q, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
+          term(J, P.normalize[q], P.weight[q], dJ_fit);
+        });
+        break;
+      case Task::Kind::active:
+        if (g) g->setZero(V.control.rows(), 3);
+        for_each_active_point(p, task.a, task.b, C[p], g,
+                              [&](const ActivePoint& A, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
+                                term(J, A.normalize, A.weight, dJ_fit);
+                              });
+        break;
+      case Task::Kind::surface:
+        if (g) g->setZero(V.control.rows(), 3);
+        for (const SurfaceSample& S : (*surface_)[p]) {
+          Eigen::Vector3d r = -S.target;
+          for (size_t i = 0; i < S.control.size(); ++i) r += S.value[i] * C[p].row(S.control[i]).transpose();
+          const double rn = S.normal.dot(r);
+          energy[t] += S.weight * (rn * rn + kPointToPoint * r.squaredNorm());
+          ++terms[t];
+          if (g) {
+            const Eigen::Vector3d d = 2 * S.weight * (rn * S.normal + kPointToPoint * r);
+            for (size_t i = 0; i < S.control.size(); ++i) g->row(S.control[i]) += S.value[i] * d.transpose();
+          }
         }
-      }
+        break;
+    }
   });
   double total = 0;
-  for (int p = 0; p < n; ++p) total += energy[p], work_ += terms[p];
+  for (size_t t = 0; t < tasks.size(); ++t) total += energy[t], work_ += terms[t];
   if (gradient) {
+    // Each patch's tasks in order, then the patches in order.
+    std::vector<Eigen::MatrixX3d> patch_grad(n);
+    tbb::parallel_for(0, n, [&](int p) {
+      const TensorVolume& V = fit_.patches[p];
+      const PatchPoints& P = points_[p];
+      patch_grad[p].setZero(V.control.rows(), 3);
+      const int count0 = V.count(0), m1 = static_cast<int>(P.dirs[1].value.rows());
+      const int m2 = static_cast<int>(P.dirs[2].value.rows());
+      for (size_t t = 0; t < tasks.size(); ++t) {
+        if (tasks[t].patch != p) continue;
+        if (tasks[t].kind != Task::Kind::row) {
+          patch_grad[p] += grad[t];
+          continue;
+        }
+        const int f1 = P.dirs[1].first[tasks[t].a * n_], f2 = P.dirs[2].first[tasks[t].b * n_];
+        for (int c = 0; c < m2; ++c)
+          for (int b = 0; b < m1; ++b)
+            for (int i = 0; i < count0; ++i)
+              patch_grad[p].row(V.index(i, f1 + b, f2 + c)) += grad[t].row(i + count0 * (b + m1 * c));
+      }
+    });
     std::fill(gradient, gradient + num_parameters(), 0.0);
     for (int p = 0; p < n; ++p)
-      for (int a = 0; a < grad[p].rows(); ++a)
+      for (int a = 0; a < patch_grad[p].rows(); ++a)
         if (points_[p].free[a] >= 0)
-          for (int d = 0; d < 3; ++d) gradient[3 * points_[p].free[a] + d] += grad[p](a, d);
+          for (int d = 0; d < 3; ++d) gradient[3 * points_[p].free[a] + d] += patch_grad[p](a, d);
   }
   for (int i = 0; i < num_parameters(); ++i)
     if (!std::isnan(anchor_[i])) {
@@ -249,8 +305,12 @@ std::pair<long, double> SplineEnergy::det_stats(const double* x) const {
   };
   for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
     const Eigen::MatrixX3d C = controls(p, x);
-    for_each_element(p, C, nullptr, [&](int, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
-    for_each_active_point(p, C, nullptr, [&](const ActivePoint&, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+    const PatchPoints& P = points_[p];
+    for (int k = 0; k < P.elements[2]; ++k)
+      for (int j = 0; j < P.elements[1]; ++j)
+        for_each_element(p, j, k, C, nullptr, [&](int, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+    for_each_active_point(p, 0, static_cast<int>(P.active.size()), C, nullptr,
+                          [&](const ActivePoint&, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
   }
   return {nonpositive, min_det};
 }

@@ -115,8 +115,9 @@ class SplineEnergy {
   // work of this energy, a measure of time that does not depend on the machine.
   long work() const { return work_; }
 
-  // E_ε(x); with gradient non-null also dE/dx (overwritten). Patches run in parallel, each into
-  // its own buffer, summed in patch order: the result does not depend on the scheduling.
+  // E_ε(x); with gradient non-null also dE/dx (overwritten). The tasks (element rows, chunks of
+  // active points, surface samples) run in parallel, each into its own buffer, summed in task
+  // order: the result does not depend on the scheduling or the number of threads.
   double evaluate(const double* x, double eps, double* gradient) const;
 
   // The number of points of the energy (Gauss and active check points) with D <= 0 and the smallest D.
@@ -128,17 +129,32 @@ class SplineEnergy {
   void update_check_dets(const double* x, int grid, std::vector<std::vector<double>>& det) const;
 
  private:
-  // For every element of patch p, in order: J_fit at its n³ Gauss points by sum factorization over
-  // the tensor-product basis, then f(g, J, G) at each (g: point index, J = J_fit · normalize) which
-  // may set G = dE/dJ_fit (3 by 3; zero if not set); with grad non-null (controls by 3) the G are
-  // pulled back to the controls, grad += Σ_g G ∇N_a, by the same factorization transposed.
-  template <class F>
-  void for_each_element(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const;
+  // A unit of evaluate's work: the energy elements of row (a, b) = (j, k) of patch `patch`'s element
+  // grid, its active points [a, b), or its surface samples.
+  struct Task {
+    enum class Kind { row, active, surface };
+    int patch = 0;
+    Kind kind = Kind::row;
+    int a = 0, b = 0;
+  };
+  static constexpr int kActiveChunk = 2048;  // active points per task
+  std::vector<Task> tasks() const;
 
-  // f(A, J, G) at every active check point A of patch p (J = J_fit · A.normalize), which may set
-  // G = dE/dJ_fit (zero if not set); with grad non-null grad += G ∇N_a for the functions there.
+  // For every energy element of row (row_j, row_k) of patch p's element grid, in order: J_fit at
+  // its n³ Gauss points by sum factorization over the tensor-product basis, then f(g, J, G) at each
+  // (g: point index, J = J_fit · normalize) which may set G = dE/dJ_fit (3 by 3; zero if not set);
+  // with grad non-null the G are pulled back to the controls, grad += Σ_g G ∇N_a, by the same
+  // factorization transposed, grad holding the row's controls: control (i, f1 + b, f2 + c) at row
+  // i + V.count(0) (b + (q+1) c), f1, f2 the row's first functions in v and w, q the degree in v.
   template <class F>
-  void for_each_active_point(int p, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const;
+  void for_each_element(int p, int row_j, int row_k, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const;
+
+  // f(A, J, G) at active check points first .. last - 1 of patch p (J = J_fit · A.normalize),
+  // which may set G = dE/dJ_fit (zero if not set); with grad non-null (the patch's controls by 3)
+  // grad += G ∇N_a for the functions there.
+  template <class F>
+  void for_each_active_point(int p, int first, int last, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad,
+                             F&& f) const;
 
   // Patch p's control points (controls by 3): the fixed ones from the patch, the free ones from x.
   Eigen::MatrixX3d controls(int p, const double* x) const {
