@@ -170,14 +170,10 @@ template <class F>
 void SplineEnergy::for_each_active_point(int p, int first, int last, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad,
                                          F&& f) const {
   const PatchPoints& P = points_[p];
-  const TensorVolume& V = fit_.patches[p];
-  std::vector<Eigen::Vector3d> dN;
-  std::vector<int> control;
   for (int i = first; i < last; ++i) {
     const ActivePoint& A = P.active[i];
-    const std::array<DirectionTable, 3>& t = P.checks[A.grid].dirs;
-    const int mu = static_cast<int>(t[0].node.size()), mv = static_cast<int>(t[1].node.size());
-    node_gradients(V, t, A.point % mu, (A.point / mu) % mv, A.point / (mu * mv), dN, control);
+    const std::vector<Eigen::Vector3d>& dN = A.gradient;
+    const std::vector<int>& control = A.control;
     Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
     for (size_t q = 0; q < dN.size(); ++q) J_fit += controls.row(control[q]).transpose() * dN[q].transpose();
     Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
@@ -644,7 +640,9 @@ void activate(UntangleSetup& s, const Multipatch& ball, int p, int grid, int poi
     volume *= G.dirs[d].length[ijk[d]] / s.n;
   }
   const Eigen::Matrix3d J_ball = ball.patches[p].jacobian(uvw);
-  s.points[p].active.push_back({grid, point, J_ball.inverse() * std::cbrt(s.cube), volume * J_ball.determinant()});
+  ActivePoint A{grid, point, J_ball.inverse() * std::cbrt(s.cube), volume * J_ball.determinant(), {}, {}};
+  node_gradients(ball.patches[p], G.dirs, ijk[0], ijk[1], ijk[2], A.gradient, A.control);
+  s.points[p].active.push_back(std::move(A));
   G.is_active[point] = 1;
 }
 

@@ -61,11 +61,14 @@ struct CheckGrid {
 };
 
 // A check point in the energy: its grid (0: Gauss, 1: det J nodes) and index there (u fastest), its
-// J_ball⁻¹ c and its weight.
+// J_ball⁻¹ c and its weight, and the gradients of the functions nonzero there with their control
+// indices (node_gradients).
 struct ActivePoint {
   int grid = 0, point = 0;
   Eigen::Matrix3d normalize;
   double weight = 0;
+  std::vector<Eigen::Vector3d> gradient;
+  std::vector<int> control;
 };
 
 // One patch's Gauss points of the energy, u fastest (for_each_gauss_point order), its check
