@@ -79,6 +79,31 @@ TEST(BSplineBasis, DerivativesRowZeroEqualsValues) {
   }
 }
 
+TEST(BSplineBasis, ValuesAndSlopesEqualTheDerivativesRows) {
+  for (int p = 1; p <= 5; ++p) {
+    const BSplineBasis b = nonuniform(p);
+    for (double t : samples(b, 40)) {
+      const int i = b.span(t);
+      const Eigen::MatrixXd D = b.derivatives(i, t, 1);
+      std::vector<double> value(p + 1), slope(p + 1);
+      b.values_and_slopes(i, t, value.data(), slope.data());
+      for (int r = 0; r <= p; ++r) {
+        EXPECT_NEAR(value[r], D(0, r), 1e-14) << "p=" << p << " t=" << t;
+        EXPECT_NEAR(slope[r], D(1, r), 1e-12 * (1 + std::abs(D(1, r)))) << "p=" << p << " t=" << t;
+      }
+    }
+  }
+  // Above the stack buffer's degree the same (on the heap).
+  const BSplineBasis high = BSplineBasis::uniform(17, 3, -1, 2);
+  std::vector<double> value(18), slope(18);
+  for (double t : {-1.0, 0.3, 2.0}) {
+    const int i = high.span(t);
+    const Eigen::MatrixXd D = high.derivatives(i, t, 1);
+    high.values_and_slopes(i, t, value.data(), slope.data());
+    for (int r = 0; r <= 17; ++r) EXPECT_NEAR(slope[r], D(1, r), 1e-9 * (1 + std::abs(D(1, r))));
+  }
+}
+
 TEST(BSplineBasis, DerivativesMatchFiniteDifferences) {
   // Compare the k-th derivative with a central difference of the (k-1)-th inside each span.
   for (int p = 1; p <= 4; ++p) {

@@ -2,6 +2,7 @@
 #include "ballmap/core/bspline_basis.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -73,6 +74,38 @@ Eigen::VectorXd BSplineBasis::values(int i, double t) const {
     N(j) = saved;
   }
   return N;
+}
+
+void BSplineBasis::values_and_slopes(int i, double t, double* value, double* slope) const {
+  const int p = degree_;
+  constexpr int kStack = 16;
+  std::array<double, 3 * kStack> stack;
+  std::vector<double> heap;
+  double* buffer = stack.data();
+  if (p + 1 > kStack) heap.resize(3 * (p + 1)), buffer = heap.data();
+  double *left = buffer, *right = buffer + (p + 1), *lower = buffer + 2 * (p + 1);  // lower: the degree p-1 values
+  value[0] = 1;
+  for (int j = 1; j <= p; ++j) {
+    left[j] = t - knots_[i + 1 - j];
+    right[j] = knots_[i + j] - t;
+    if (j == p)
+      for (int r = 0; r < p; ++r) lower[r] = value[r];
+    double saved = 0;
+    for (int r = 0; r < j; ++r) {
+      const double temp = value[r] / (right[r + 1] + left[j - r]);
+      value[r] = saved + right[r + 1] * temp;
+      saved = left[j - r] * temp;
+    }
+    value[j] = saved;
+  }
+  // N'_{i-p+r,p} = p (N_{i-p+r,p-1} / (u_{i+r} - u_{i-p+r}) - N_{i-p+r+1,p-1} / (u_{i+r+1} - u_{i-p+r+1})),
+  // lower[r] = N_{i-p+1+r,p-1}.
+  for (int r = 0; r <= p; ++r) {
+    double d = 0;
+    if (r >= 1) d += lower[r - 1] / (knots_[i + r] - knots_[i - p + r]);
+    if (r <= p - 1) d -= lower[r] / (knots_[i + r + 1] - knots_[i - p + r + 1]);
+    slope[r] = p * d;
+  }
 }
 
 Eigen::MatrixXd BSplineBasis::derivatives(int i, double t, int k) const {

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ballmap/core/tensor_volume.h"
 
+#include <algorithm>
+#include <array>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ballmap {
 
@@ -22,24 +25,31 @@ Eigen::Vector3d TensorVolume::point(const Eigen::Vector3d& uvw) const {
 
 Eigen::Matrix3d TensorVolume::jacobian(const Eigen::Vector3d& uvw, Eigen::Vector3d* point) const {
   std::array<int, 3> span;
-  std::array<Eigen::MatrixXd, 3> D;  // 2 by p_d+1: values and first derivatives
+  const int pu = bases[0].degree(), pv = bases[1].degree(), pw = bases[2].degree();
+  constexpr int kStack = 16;
+  std::array<double, 6 * kStack> stack;
+  std::vector<double> heap;
+  double* buffer = stack.data();
+  if (std::max({pu, pv, pw}) + 1 > kStack) heap.resize(6 * (std::max({pu, pv, pw}) + 1)), buffer = heap.data();
+  const int stride = std::max({pu, pv, pw}) + 1;
+  std::array<double*, 3> N, dN;  // values and first derivatives of the p_d+1 functions nonzero there
   for (int d = 0; d < 3; ++d) {
     span[d] = bases[d].span(uvw(d));
-    D[d] = bases[d].derivatives(span[d], uvw(d), 1);
+    N[d] = buffer + 2 * d * stride, dN[d] = N[d] + stride;
+    bases[d].values_and_slopes(span[d], uvw(d), N[d], dN[d]);
   }
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
-  const int pu = bases[0].degree(), pv = bases[1].degree(), pw = bases[2].degree();
   for (int c = 0; c <= pw; ++c)
     for (int b = 0; b <= pv; ++b)
       for (int a = 0; a <= pu; ++a) {
         const Eigen::Vector3d P =
             control.row(index(span[0] - pu + a, span[1] - pv + b, span[2] - pw + c)).transpose();
-        const double nu = D[0](0, a), nv = D[1](0, b), nw = D[2](0, c);
+        const double nu = N[0][a], nv = N[1][b], nw = N[2][c];
         x += nu * nv * nw * P;
-        J.col(0) += D[0](1, a) * nv * nw * P;
-        J.col(1) += nu * D[1](1, b) * nw * P;
-        J.col(2) += nu * nv * D[2](1, c) * P;
+        J.col(0) += dN[0][a] * nv * nw * P;
+        J.col(1) += nu * dN[1][b] * nw * P;
+        J.col(2) += nu * nv * dN[2][c] * P;
       }
   if (point) *point = x;
   return J;

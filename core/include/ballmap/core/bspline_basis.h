@@ -37,6 +37,9 @@ class BSplineBasis {
   Eigen::VectorXd values(int span, double t) const;
   // (k+1) by (p+1): row j holds the j-th derivatives of N_{i-p..i} at t; rows j > p are zero (A2.3).
   Eigen::MatrixXd derivatives(int span, double t, int k) const;
+  // The values and first derivatives of N_{i-p..i} at t into value[0..p] and slope[0..p] (A2.2,
+  // then eq. 2.9 on the degree p-1 values), without allocating up to degree 15: for the hot loops.
+  void values_and_slopes(int span, double t, double* value, double* slope) const;
 
   // Greville abscissae ξ*_i = (u_{i+1} + ... + u_{i+p}) / p: the coefficients of the identity.
   Eigen::VectorXd greville() const;
