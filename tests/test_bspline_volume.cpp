@@ -93,6 +93,26 @@ TEST(TensorVolume, JacobianMatchesFiniteDifferences) {
   }
 }
 
+TEST(TensorVolume, GridJacobiansEqualThePointwiseOnes) {
+  const TensorVolume V = random_volume(4);
+  std::array<std::vector<double>, 3> grid;
+  std::mt19937 rng(11);
+  for (int d = 0; d < 3; ++d) {
+    grid[d] = {V.bases[d].hi(), V.bases[d].lo()};  // the ends, in any order, and the knots
+    for (const double k : V.bases[d].breakpoints()) grid[d].push_back(k);
+    for (int i = 0; i < 4 + d; ++i)
+      grid[d].push_back(std::uniform_real_distribution<double>(V.bases[d].lo(), V.bases[d].hi())(rng));
+  }
+  size_t visited = 0;
+  V.for_each_grid_jacobian(grid, [&](int i, int j, int k, const Eigen::Matrix3d& J) {
+    const Eigen::Matrix3d expected = V.jacobian(Eigen::Vector3d(grid[0][i], grid[1][j], grid[2][k]));
+    EXPECT_LT((J - expected).norm(), 1e-12 * (1 + expected.norm())) << i << " " << j << " " << k;
+    EXPECT_EQ(static_cast<size_t>(i + grid[0].size() * (j + grid[1].size() * k)), visited);  // i fastest
+    ++visited;
+  });
+  EXPECT_EQ(visited, grid[0].size() * grid[1].size() * grid[2].size());
+}
+
 TEST(TensorVolume, KnotInsertionLeavesGeometryUnchanged) {
   const TensorVolume V0 = random_volume(3);
   TensorVolume V = V0;

@@ -55,6 +55,64 @@ Eigen::Matrix3d TensorVolume::jacobian(const Eigen::Vector3d& uvw, Eigen::Vector
   return J;
 }
 
+void TensorVolume::for_each_grid_jacobian(const std::array<std::vector<double>, 3>& grid,
+                                          const std::function<void(int, int, int, const Eigen::Matrix3d&)>& f) const {
+  // Per direction and node: the first function nonzero there and the p+1 values and slopes.
+  std::array<std::vector<int>, 3> first;
+  std::array<Eigen::MatrixXd, 3> N, dN;  // p+1 by nodes
+  for (int d = 0; d < 3; ++d) {
+    const int p = bases[d].degree(), m = static_cast<int>(grid[d].size());
+    first[d].resize(m);
+    N[d].resize(p + 1, m);
+    dN[d].resize(p + 1, m);
+    for (int q = 0; q < m; ++q) {
+      const int span = bases[d].span(grid[d][q]);
+      first[d][q] = span - p;
+      bases[d].values_and_slopes(span, grid[d][q], N[d].col(q).data(), dN[d].col(q).data());
+    }
+  }
+  const int nu = static_cast<int>(grid[0].size()), nv = static_cast<int>(grid[1].size()), nw = static_cast<int>(grid[2].size());
+  const int cv = count(1), cw = count(2);
+  const int m0 = bases[0].degree() + 1, m1 = bases[1].degree() + 1, m2 = bases[2].degree() + 1;
+  using Vectors = std::vector<Eigen::Vector3d>;
+  // S·(i, b, c) = Σ_a (N, N')_a(u_i) P_abc over every control row (b, c).
+  Vectors S0(static_cast<size_t>(nu) * cv * cw), S1(S0.size());
+  for (int c = 0; c < cw; ++c)
+    for (int b = 0; b < cv; ++b)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
+        for (int a = 0; a < m0; ++a) {
+          const Eigen::Vector3d P = control.row(index(first[0][i] + a, b, c)).transpose();
+          s0 += N[0](a, i) * P, s1 += dN[0](a, i) * P;
+        }
+        const size_t r = i + static_cast<size_t>(nu) * (b + static_cast<size_t>(cv) * c);
+        S0[r] = s0, S1[r] = s1;
+      }
+  // T··(i, j, c) = Σ_b: T00 = N N P, T01 = N N' P (v derivative), T10 = N' N P (u derivative).
+  Vectors T00(static_cast<size_t>(nu) * nv * cw), T01(T00.size()), T10(T00.size());
+  for (int c = 0; c < cw; ++c)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
+        for (int b = 0; b < m1; ++b) {
+          const size_t r = i + static_cast<size_t>(nu) * (first[1][j] + b + static_cast<size_t>(cv) * c);
+          t00 += N[1](b, j) * S0[r], t01 += dN[1](b, j) * S0[r], t10 += N[1](b, j) * S1[r];
+        }
+        const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * c);
+        T00[r] = t00, T01[r] = t01, T10[r] = t10;
+      }
+  for (int k = 0; k < nw; ++k)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+        for (int c = 0; c < m2; ++c) {
+          const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * (first[2][k] + c));
+          J.col(0) += N[2](c, k) * T10[r], J.col(1) += N[2](c, k) * T01[r], J.col(2) += dN[2](c, k) * T00[r];
+        }
+        f(i, j, k, J);
+      }
+}
+
 void TensorVolume::insert_knot(int direction, double t) {
   if (direction < 0 || direction > 2) throw std::invalid_argument("tensor volume: direction " + std::to_string(direction));
   // Lay the control net out as count(direction) rows of all lines' coordinates, insert, put back.

@@ -41,8 +41,10 @@ void gauss_legendre(int n, double lo, double hi, Eigen::VectorXd& nodes, Eigen::
   if (n % 2 == 1) nodes(n / 2) = 0.5 * (lo + hi);
 }
 
-void for_each_gauss_point(const TensorVolume& V, int n, const std::function<void(const Eigen::Vector3d&, double)>& f) {
-  std::array<std::vector<double>, 3> x, w;  // all Gauss nodes and weights per direction
+namespace {
+
+// All Gauss nodes x and weights w of n points per element, per direction, ascending.
+void gauss_grid(const TensorVolume& V, int n, std::array<std::vector<double>, 3>& x, std::array<std::vector<double>, 3>& w) {
   for (int d = 0; d < 3; ++d) {
     const auto b = V.bases[d].breakpoints();
     for (size_t e = 0; e + 1 < b.size(); ++e) {
@@ -52,6 +54,19 @@ void for_each_gauss_point(const TensorVolume& V, int n, const std::function<void
       w[d].insert(w[d].end(), gw.begin(), gw.end());
     }
   }
+}
+
+}  // namespace
+
+void for_each_gauss_jacobian(const TensorVolume& V, int n, const std::function<void(const Eigen::Matrix3d&, double)>& f) {
+  std::array<std::vector<double>, 3> x, w;
+  gauss_grid(V, n, x, w);
+  V.for_each_grid_jacobian(x, [&](int i, int j, int k, const Eigen::Matrix3d& J) { f(J, w[0][i] * w[1][j] * w[2][k]); });
+}
+
+void for_each_gauss_point(const TensorVolume& V, int n, const std::function<void(const Eigen::Vector3d&, double)>& f) {
+  std::array<std::vector<double>, 3> x, w;  // all Gauss nodes and weights per direction
+  gauss_grid(V, n, x, w);
   for (size_t k = 0; k < x[2].size(); ++k)
     for (size_t j = 0; j < x[1].size(); ++j)
       for (size_t i = 0; i < x[0].size(); ++i) f({x[0][i], x[1][j], x[2][k]}, w[0][i] * w[1][j] * w[2][k]);

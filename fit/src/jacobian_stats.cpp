@@ -52,7 +52,7 @@ class JacobianAccumulator {
 JacobianStats gauss_jacobian_stats(const Multipatch& mp, int n) {
   JacobianAccumulator acc;
   for (const TensorVolume& V : mp.patches)
-    for_each_gauss_point(V, n, [&](const Eigen::Vector3d& uvw, double w) { acc.add(V.jacobian(uvw), w); });
+    for_each_gauss_jacobian(V, n, [&](const Eigen::Matrix3d& J, double w) { acc.add(J, w); });
   return acc.result();
 }
 
@@ -79,10 +79,7 @@ JacobianStats node_jacobian_stats(const Multipatch& mp, int intervals) {
   for (const TensorVolume& V : mp.patches) {
     std::array<std::vector<double>, 3> t, w;
     for (int d = 0; d < 3; ++d) t[d] = jacobian_nodes(V.bases[d], intervals), w[d] = trapezoid(t[d]);
-    for (size_t k = 0; k < t[2].size(); ++k)
-      for (size_t j = 0; j < t[1].size(); ++j)
-        for (size_t i = 0; i < t[0].size(); ++i)
-          acc.add(V.jacobian(Eigen::Vector3d(t[0][i], t[1][j], t[2][k])), w[0][i] * w[1][j] * w[2][k]);
+    V.for_each_grid_jacobian(t, [&](int i, int j, int k, const Eigen::Matrix3d& J) { acc.add(J, w[0][i] * w[1][j] * w[2][k]); });
   }
   return acc.result();
 }

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include <Eigen/LU>
 
@@ -21,15 +22,19 @@ SplineQuality spline_quality(const Multipatch& fit, const Multipatch& ball, doub
   q.certificate = certify_jacobian(fit);
   q.volume_error_rel = (q.gauss.volume - reference_volume) / reference_volume;
   double mass = 0, first = 0, second = 0;  // Σ μ, Σ μ r, Σ μ r² with μ = w det J_ball
-  for (size_t k = 0; k < fit.patches.size(); ++k)
-    for_each_gauss_point(fit.patches[k], gauss, [&](const Eigen::Vector3d& uvw, double w) {
-      const double det_ball = ball.patches[k].jacobian(uvw).determinant();
-      if (det_ball <= 0) return;
-      const double r = fit.patches[k].jacobian(uvw).determinant() / det_ball;
-      mass += w * det_ball;
-      first += w * det_ball * r;
-      second += w * det_ball * r * r;
+  for (size_t k = 0; k < fit.patches.size(); ++k) {
+    std::vector<double> det_ball;  // at the Gauss points, in for_each_gauss_jacobian's order
+    for_each_gauss_jacobian(ball.patches[k], gauss, [&](const Eigen::Matrix3d& J, double) { det_ball.push_back(J.determinant()); });
+    size_t g = 0;
+    for_each_gauss_jacobian(fit.patches[k], gauss, [&](const Eigen::Matrix3d& J, double w) {
+      const double b = det_ball[g++];
+      if (b <= 0) return;
+      const double r = J.determinant() / b;
+      mass += w * b;
+      first += w * b * r;
+      second += w * b * r * r;
     });
+  }
   const double mean = first / mass;
   q.det_ratio_cv = std::sqrt(std::max(0.0, second / mass - mean * mean)) / std::abs(mean);
   return q;

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <array>
+#include <functional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -27,6 +29,13 @@ struct TensorVolume {
   Eigen::Vector3d point(const Eigen::Vector3d& uvw) const;
   // The Jacobian matrix ∂x/∂(u,v,w): column d is ∂x/∂(direction d). Optionally the point too.
   Eigen::Matrix3d jacobian(const Eigen::Vector3d& uvw, Eigen::Vector3d* point = nullptr) const;
+
+  // The Jacobian at every point of the tensor grid grid[0] × grid[1] × grid[2] (parameters in the
+  // domain, any order), by sum factorization over the control net (one pass per direction instead
+  // of (p+1)³ terms per point): f(i, j, k, J) for every node triple, i fastest, then j, then k.
+  // Memory: about grid[0].size() × grid[1].size() × count(2) vectors. Throws what span throws.
+  void for_each_grid_jacobian(const std::array<std::vector<double>, 3>& grid,
+                              const std::function<void(int, int, int, const Eigen::Matrix3d&)>& f) const;
 
   // Inserts knot t once in `direction` (see BSplineBasis::insert_knot); the geometry is unchanged.
   void insert_knot(int direction, double t);
