@@ -409,50 +409,11 @@ DirectionTable gauss_table(const BSplineBasis& basis, int n) {
 }
 
 std::vector<double> grid_dets(const TensorVolume& V, const Eigen::MatrixX3d& C, const std::array<DirectionTable, 3>& t) {
-  const int nu = static_cast<int>(t[0].node.size()), nv = static_cast<int>(t[1].node.size());
-  const int nw = static_cast<int>(t[2].node.size()), cv = V.count(1), cw = V.count(2);
-  const int m0 = static_cast<int>(t[0].value.rows()), m1 = static_cast<int>(t[1].value.rows());
-  const int m2 = static_cast<int>(t[2].value.rows());
-  using Vectors = std::vector<Eigen::Vector3d>;
-  Vectors S0(static_cast<size_t>(nu) * cv * cw), S1(S0.size());
-  for (int c = 0; c < cw; ++c)
-    for (int b = 0; b < cv; ++b)
-      for (int i = 0; i < nu; ++i) {
-        Eigen::Vector3d s0 = Eigen::Vector3d::Zero(), s1 = Eigen::Vector3d::Zero();
-        for (int a = 0; a < m0; ++a) {
-          const Eigen::Vector3d P = C.row(V.index(t[0].first[i] + a, b, c)).transpose();
-          s0 += t[0].value(a, i) * P;
-          s1 += t[0].slope(a, i) * P;
-        }
-        S0[i + static_cast<size_t>(nu) * (b + cv * c)] = s0, S1[i + static_cast<size_t>(nu) * (b + cv * c)] = s1;
-      }
-  Vectors T00(static_cast<size_t>(nu) * nv * cw), T01(T00.size()), T10(T00.size());
-  for (int c = 0; c < cw; ++c)
-    for (int j = 0; j < nv; ++j)
-      for (int i = 0; i < nu; ++i) {
-        Eigen::Vector3d t00 = Eigen::Vector3d::Zero(), t01 = t00, t10 = t00;
-        for (int b = 0; b < m1; ++b) {
-          const size_t s = i + static_cast<size_t>(nu) * (t[1].first[j] + b + cv * c);
-          t00 += t[1].value(b, j) * S0[s];
-          t01 += t[1].slope(b, j) * S0[s];
-          t10 += t[1].value(b, j) * S1[s];
-        }
-        const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * c);
-        T00[r] = t00, T01[r] = t01, T10[r] = t10;
-      }
-  std::vector<double> det(static_cast<size_t>(nu) * nv * nw);
-  for (int k = 0; k < nw; ++k)
-    for (int j = 0; j < nv; ++j)
-      for (int i = 0; i < nu; ++i) {
-        Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
-        for (int c = 0; c < m2; ++c) {
-          const size_t r = i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * (t[2].first[k] + c));
-          J.col(0) += t[2].value(c, k) * T10[r];
-          J.col(1) += t[2].value(c, k) * T01[r];
-          J.col(2) += t[2].slope(c, k) * T00[r];
-        }
-        det[i + static_cast<size_t>(nu) * (j + static_cast<size_t>(nv) * k)] = J.determinant();
-      }
+  const TensorVolume W(V.bases, C);
+  std::vector<double> det;
+  det.reserve(t[0].node.size() * t[1].node.size() * t[2].node.size());
+  W.for_each_grid_jacobian({t[0].node, t[1].node, t[2].node},
+                           [&](int, int, int, const Eigen::Matrix3d& J) { det.push_back(J.determinant()); });
   return det;
 }
 

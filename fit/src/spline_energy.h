@@ -40,9 +40,8 @@ DirectionTable direction_table(const BSplineBasis& basis, std::vector<double> no
 // The n Gauss nodes of every element of one direction, ascending, with their weights.
 DirectionTable gauss_table(const BSplineBasis& basis, int n);
 
-// det J at every node triple (i fastest) of the tables t of the volume with V's bases and control
-// points C, by sum factorization: S·(i, b, c) = Σ_a (N, N')_a(u_i) P_abc, T··(i, j, c) = Σ_b ...,
-// then the columns of J = Σ_c ....
+// det J at every node triple (i fastest) of the tables' nodes t of the volume with V's bases and
+// control points C (TensorVolume::for_each_grid_jacobian).
 std::vector<double> grid_dets(const TensorVolume& V, const Eigen::MatrixX3d& C, const std::array<DirectionTable, 3>& t);
 
 // The gradients ∇N = (N'_a N_b N_c, N_a N'_b N_c, N_a N_b N'_c) of the (p+1)³ functions nonzero at
