@@ -29,9 +29,9 @@ Eigen::Matrix3d TensorVolume::jacobian(const Eigen::Vector3d& uvw, Eigen::Vector
   constexpr int kStack = 16;
   std::array<double, 6 * kStack> stack;
   std::vector<double> heap;
-  double* buffer = stack.data();
-  if (std::max({pu, pv, pw}) + 1 > kStack) heap.resize(6 * (std::max({pu, pv, pw}) + 1)), buffer = heap.data();
   const int stride = std::max({pu, pv, pw}) + 1;
+  double* buffer = stack.data();
+  if (stride > kStack) heap.resize(6 * stride), buffer = heap.data();
   std::array<double*, 3> N, dN;  // values and first derivatives of the p_d+1 functions nonzero there
   for (int d = 0; d < 3; ++d) {
     span[d] = bases[d].span(uvw(d));
