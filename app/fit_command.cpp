@@ -187,6 +187,7 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
   });
   const Multipatch& spline = r.spline;
   const SplineQuality& q = r.quality;
+  const PatchPoint& worst = q.gauss.min_scaled <= q.nodes.min_scaled ? q.gauss.min_scaled_at : q.nodes.min_scaled_at;
   const BoundaryError& e = r.boundary;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -250,6 +251,9 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
                       {"min_det_j", std::min(q.gauss.min_det, q.nodes.min_det)},
                       {"min_scaled_jacobian", std::min(q.gauss.min_scaled, q.nodes.min_scaled)},
                       {"mean_scaled_jacobian", q.gauss.mean_scaled},
+                      {"p1_scaled_jacobian", q.gauss.p1_scaled},
+                      {"min_scaled_jacobian_at",
+                       {{"patch", worst.patch}, {"uvw", {worst.uvw.x(), worst.uvw.y(), worst.uvw.z()}}}},
                       {"nonpositive_jacobian_points", q.gauss.nonpositive + q.nodes.nonpositive},
                       {"jacobian_points", q.gauss.points + q.nodes.points},
                       {"jacobian_certificate",
@@ -286,6 +290,12 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
                 "error rms %.3e max %.3e (of the diagonal), volume error %.2e, %.2f s",
                 spline.patches.size(), r.stats.control_points, j["min_det_j"].get<double>(),
                 j["min_scaled_jacobian"].get<double>(), e.rms_rel, e.max_rel, q.volume_error_rel, seconds);
+  std::cerr << line << "\n";
+  std::snprintf(line, sizeof line,
+                "[fit         ] scaled Jacobian: mean %.3f, 1st percentile %.3f (Gauss points), min %.3f at patch %d, "
+                "(u,v,w) = (%.3f, %.3f, %.3f)",
+                q.gauss.mean_scaled, q.gauss.p1_scaled, j["min_scaled_jacobian"].get<double>(), worst.patch, worst.uvw.x(),
+                worst.uvw.y(), worst.uvw.z());
   std::cerr << line << "\n";
   std::snprintf(line, sizeof line,
                 "[fit         ] the boundary max error is at patch %d, side %s, (u,v,w) = (%.3f, %.3f, %.3f): spline point "

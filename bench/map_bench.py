@@ -128,8 +128,9 @@ for r in rows:
 md += ["", "Spline fit (seven patches, degree 3, 8 elements per patch direction, knot spans halved under boundary"
        " elements farther than 1.5 % of the diagonal from the surface) and iga-check (3 levels: rates"
        " level 0→1, 1→2). Done when: det J > 0 at every sampled point and no element proved negative between"
-       " them, boundary rms ≤ 0.5 % and max ≤ 2 % of the diagonal, and the last L2 / H1 rates ≥ p + 1 − 0.15 / p − 0.15.", "",
-       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J (before the quality pass) | det J ≤ 0 points | det J > 0 proved: elements (negative), lower bound | iga L2 rates | iga H1 rates | iga s | done when |",
+       " them, boundary rms ≤ 0.5 % and max ≤ 2 % of the diagonal, min scaled Jacobian ≥ 0.01, and the last L2 / H1"
+       " rates ≥ p + 1 − 0.15 / p − 0.15. p1: the scaled Jacobian's first percentile over the Gauss points.", "",
+       "| model | control points | fit s | boundary rms / max (of diagonal) | volume error | min det J | min scaled J (before the quality pass), p1 | det J ≤ 0 points | det J > 0 proved: elements (negative), lower bound | iga L2 rates | iga H1 rates | iga s | done when |",
        "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
 
@@ -142,6 +143,8 @@ def done_when(f, g):
         missed.append("rms")
     if f["boundary_max_error_rel"] > 0.02:
         missed.append("max")
+    if f["min_scaled_jacobian"] < 0.01:
+        missed.append("scaled J")
     p = f["degree"]
     if not g.get("l2_rates") or len(g["l2_rates"]) < 2:
         missed.append("levels")
@@ -158,9 +161,9 @@ for r in rows:
     h1 = ", ".join("%.2f" % x for x in g.get("h1_rates", [])) or "–"
     before = (f.get("improve") or {}).get("min_scaled_jacobian_before", f["min_scaled_jacobian"])
     c = f["jacobian_certificate"]
-    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f (%.3f) | %d | %d of %d (%d), %.1e | %s | %s | %.0f | %s |" % (
+    md.append("| %s | %d | %.1f | %.2e / %.2e | %.1e | %.2e | %.3f (%.3f), %.3f | %d | %d of %d (%d), %.1e | %s | %s | %.0f | %s |" % (
         r["model"], f["control_points"], f["seconds"], f["boundary_rms_error_rel"], f["boundary_max_error_rel"],
-        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], before, f["nonpositive_jacobian_points"],
+        f["volume_error_rel"], f["min_det_j"], f["min_scaled_jacobian"], before, f["p1_scaled_jacobian"], f["nonpositive_jacobian_points"],
         c["certified"], c["elements"], c["negative"], c["min_det_j_lower_bound"], l2, h1, g.get("seconds", 0), done_when(f, g)))
 md += ["", "Fit time per phase (seconds; the fit's phase_seconds): the refinement's least-squares fits, the"
        " attempts' least squares, their untangling (with quality checks and certificate repair), the quality"

@@ -58,10 +58,13 @@ void gauss_grid(const TensorVolume& V, int n, std::array<std::vector<double>, 3>
 
 }  // namespace
 
-void for_each_gauss_jacobian(const TensorVolume& V, int n, const std::function<void(const Eigen::Matrix3d&, double)>& f) {
+void for_each_gauss_jacobian(const TensorVolume& V, int n,
+                             const std::function<void(const Eigen::Vector3d&, const Eigen::Matrix3d&, double)>& f) {
   std::array<std::vector<double>, 3> x, w;
   gauss_grid(V, n, x, w);
-  V.for_each_grid_jacobian(x, [&](int i, int j, int k, const Eigen::Matrix3d& J) { f(J, w[0][i] * w[1][j] * w[2][k]); });
+  V.for_each_grid_jacobian(x, [&](int i, int j, int k, const Eigen::Matrix3d& J) {
+    f({x[0][i], x[1][j], x[2][k]}, J, w[0][i] * w[1][j] * w[2][k]);
+  });
 }
 
 void for_each_gauss_point(const TensorVolume& V, int n, const std::function<void(const Eigen::Vector3d&, double)>& f) {

@@ -16,43 +16,54 @@ namespace ballmap {
 
 namespace {
 
-// Accumulates det J and the scaled Jacobian of weighted points.
+// Accumulates det J and the scaled Jacobian of weighted points, the latter also in a histogram of
+// kBins bins over [-1, 1] for its percentile.
 class JacobianAccumulator {
  public:
-  JacobianAccumulator() {
+  static constexpr int kBins = 1 << 14;
+  JacobianAccumulator() : histogram_(kBins, 0.0) {
     s_.min_det = s_.min_scaled = std::numeric_limits<double>::infinity();
     s_.max_det = -std::numeric_limits<double>::infinity();
   }
-  void add(const Eigen::Matrix3d& J, double weight) {
+  void add(const PatchPoint& at, const Eigen::Matrix3d& J, double weight) {
     const double det = J.determinant();
     const double lengths = J.col(0).norm() * J.col(1).norm() * J.col(2).norm();
     const double scaled = lengths > 0 ? det / lengths : 0;
     s_.volume += weight * det;
     s_.min_det = std::min(s_.min_det, det);
     s_.max_det = std::max(s_.max_det, det);
-    s_.min_scaled = std::min(s_.min_scaled, scaled);
+    if (scaled < s_.min_scaled) s_.min_scaled = scaled, s_.min_scaled_at = at;
     scaled_sum_ += weight * scaled;
     weight_sum_ += weight;
+    histogram_[std::clamp(static_cast<int>((scaled + 1) / 2 * kBins), 0, kBins - 1)] += weight;
     ++s_.points;
     if (det <= 0) ++s_.nonpositive;
   }
   JacobianStats result() const {
     JacobianStats s = s_;
     s.mean_scaled = scaled_sum_ / weight_sum_;
+    // The upper end of the bin in which the cumulative weight reaches 1 %.
+    double below = 0;
+    int bin = 0;
+    while (bin < kBins - 1 && (below += histogram_[bin]) < 0.01 * weight_sum_) ++bin;
+    s.p1_scaled = std::min(-1 + 2.0 * (bin + 1) / kBins, 1.0);
     return s;
   }
 
  private:
   JacobianStats s_;
   double scaled_sum_ = 0, weight_sum_ = 0;
+  std::vector<double> histogram_;
 };
 
 }  // namespace
 
 JacobianStats gauss_jacobian_stats(const Multipatch& mp, int n) {
   JacobianAccumulator acc;
-  for (const TensorVolume& V : mp.patches)
-    for_each_gauss_jacobian(V, n, [&](const Eigen::Matrix3d& J, double w) { acc.add(J, w); });
+  for (int p = 0; p < static_cast<int>(mp.patches.size()); ++p)
+    for_each_gauss_jacobian(mp.patches[p], n, [&](const Eigen::Vector3d& uvw, const Eigen::Matrix3d& J, double w) {
+      acc.add({p, uvw}, J, w);
+    });
   return acc.result();
 }
 
@@ -76,10 +87,13 @@ JacobianStats node_jacobian_stats(const Multipatch& mp, int intervals) {
     for (size_t i = 0; i < t.size(); ++i) w[i] = 0.5 * (t[std::min(i + 1, t.size() - 1)] - t[i > 0 ? i - 1 : 0]);
     return w;
   };
-  for (const TensorVolume& V : mp.patches) {
+  for (int p = 0; p < static_cast<int>(mp.patches.size()); ++p) {
+    const TensorVolume& V = mp.patches[p];
     std::array<std::vector<double>, 3> t, w;
     for (int d = 0; d < 3; ++d) t[d] = jacobian_nodes(V.bases[d], intervals), w[d] = trapezoid(t[d]);
-    V.for_each_grid_jacobian(t, [&](int i, int j, int k, const Eigen::Matrix3d& J) { acc.add(J, w[0][i] * w[1][j] * w[2][k]); });
+    V.for_each_grid_jacobian(t, [&](int i, int j, int k, const Eigen::Matrix3d& J) {
+      acc.add({p, {t[0][i], t[1][j], t[2][k]}}, J, w[0][i] * w[1][j] * w[2][k]);
+    });
   }
   return acc.result();
 }

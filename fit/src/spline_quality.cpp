@@ -24,9 +24,11 @@ SplineQuality spline_quality(const Multipatch& fit, const Multipatch& ball, doub
   double mass = 0, first = 0, second = 0;  // Σ μ, Σ μ r, Σ μ r² with μ = w det J_ball
   for (size_t k = 0; k < fit.patches.size(); ++k) {
     std::vector<double> det_ball;  // at the Gauss points, in for_each_gauss_jacobian's order
-    for_each_gauss_jacobian(ball.patches[k], gauss, [&](const Eigen::Matrix3d& J, double) { det_ball.push_back(J.determinant()); });
+    for_each_gauss_jacobian(ball.patches[k], gauss, [&](const Eigen::Vector3d&, const Eigen::Matrix3d& J, double) {
+      det_ball.push_back(J.determinant());
+    });
     size_t g = 0;
-    for_each_gauss_jacobian(fit.patches[k], gauss, [&](const Eigen::Matrix3d& J, double w) {
+    for_each_gauss_jacobian(fit.patches[k], gauss, [&](const Eigen::Vector3d&, const Eigen::Matrix3d& J, double w) {
       const double b = det_ball[g++];
       if (b <= 0) return;
       const double r = J.determinant() / b;

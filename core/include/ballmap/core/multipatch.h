@@ -19,6 +19,12 @@ inline bool side_at_end(Side s) { return (static_cast<int>(s) - 1) % 2 != 0; }
 inline Side make_side(int direction, bool at_end) { return static_cast<Side>(2 * direction + 1 + (at_end ? 1 : 0)); }
 std::string side_name(Side s);  // "west (u=0)" etc.
 
+// A parameter point (u, v, w) of patch `patch`.
+struct PatchPoint {
+  int patch = 0;
+  Eigen::Vector3d uvw = Eigen::Vector3d::Zero();
+};
+
 struct PatchSide {
   int patch = 0;  // zero-based index into Multipatch::patches
   Side side = Side::west;

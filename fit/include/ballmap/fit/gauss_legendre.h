@@ -18,8 +18,9 @@ void gauss_legendre(int n, double lo, double hi, Eigen::VectorXd& nodes, Eigen::
 // Calls f(uvw, weight) at the n³ Gauss points of every element (non-empty knot box) of V.
 void for_each_gauss_point(const TensorVolume& V, int n, const std::function<void(const Eigen::Vector3d&, double)>& f);
 
-// f(J, w) at the same points in the same order, J the Jacobian of V there, evaluated on the tensor
-// grid by sum factorization (TensorVolume::for_each_grid_jacobian).
-void for_each_gauss_jacobian(const TensorVolume& V, int n, const std::function<void(const Eigen::Matrix3d&, double)>& f);
+// f(uvw, J, w) at the same points in the same order, J the Jacobian of V there, evaluated on the
+// tensor grid by sum factorization (TensorVolume::for_each_grid_jacobian).
+void for_each_gauss_jacobian(const TensorVolume& V, int n,
+                             const std::function<void(const Eigen::Vector3d&, const Eigen::Matrix3d&, double)>& f);
 
 }  // namespace ballmap

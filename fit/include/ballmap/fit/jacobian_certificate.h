@@ -11,12 +11,6 @@
 
 namespace ballmap {
 
-// A parameter point (u, v, w) of patch `patch`.
-struct PatchPoint {
-  int patch = 0;
-  Eigen::Vector3d uvw = Eigen::Vector3d::Zero();
-};
-
 struct JacobianCertificate {
   long elements = 0;
   long certified = 0;  // elements with det J > 0 proved everywhere on them

@@ -13,9 +13,12 @@ struct JacobianStats {
   double volume = 0;  // Σ weight·det J: the volume of the solid if det J > 0
   double min_det = 0, max_det = 0;
   long points = 0, nonpositive = 0;  // points, those with det J <= 0
-  // Scaled Jacobian det J / (|J_u| |J_v| |J_w|) in [-1, 1] (0 where a column vanishes): its minimum
-  // and its mean (weighted by the quadrature weights).
-  double min_scaled = 0, mean_scaled = 0;
+  // Scaled Jacobian det J / (|J_u| |J_v| |J_w|) in [-1, 1] (0 where a column vanishes): its minimum,
+  // its mean and its first percentile (the value below which 1 % of the weight lies, to 2⁻¹³),
+  // weighted by the quadrature weights; where the minimum is (the first such point, patch by
+  // patch, u fastest).
+  double min_scaled = 0, mean_scaled = 0, p1_scaled = 0;
+  PatchPoint min_scaled_at;
 };
 
 // Over the n³ Gauss points of every element of every patch (n >= 1). For a polynomial det J of
