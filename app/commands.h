@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "ballmap/fit/fit_spline.h"
 #include "ballmap/io/mesh_file.h"
 #include "ballmap/io/mesh_io.h"
 
@@ -69,15 +70,16 @@ struct FitCommand {
   std::string in, out, mfem, vts, json, vdb, report;
   std::string layout = "seven";
   std::string map = "omt";  // the ball positions fitted: "omt" (the points) or "harmonic" (point array)
-  int degree = 3, elements = 8;
-  double smoothing = 1e-7;
+  // The library's defaults (SplineFitOptions).
+  int degree = SplineFitOptions{}.fit.degree, elements = SplineFitOptions{}.fit.elements;
+  double smoothing = SplineFitOptions{}.fit.smoothing;
   // Seven-patch layout: refine the knot lines under boundary elements farther than this (over the
   // diagonal) from the input surface, at most refine_rounds times (0: uniform knots).
-  double refine_above = 0.015;
-  int refine_rounds = 6;
+  double refine_above = SplineFitOptions{}.refinement.above;
+  int refine_rounds = SplineFitOptions{}.refinement.rounds;
   // Pull the valid fit's boundary onto the input surface where it is farther than this (over the
   // diagonal) from it (fit_boundary_to_surface; 0: off).
-  double surface_above = 0.005;
+  double surface_above = SplineFitOptions{}.surface_above;
   std::string knot_lines;  // a fit report whose fit.knot_lines to use instead (no refinement)
   int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report
   // Write the spline files even when det J > 0 is not proved on every element (no iga-check then).

@@ -102,19 +102,23 @@ int main(int argc, char** argv) {
     cmd->add_option("--layout", fit.layout, "seven (default: inner cube and six shells, C0) or single (one patch, "
                                             "det J = 0 on the cube's 12 edges)")
         ->check(CLI::IsMember({"seven", "single"}));
-    cmd->add_option("--degree", fit.degree, "spline degree (default 3)")->check(CLI::Range(1, 6));
-    cmd->add_option("--elements", fit.elements, "elements per patch direction (default 8)")->check(CLI::Range(1, 64));
-    cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size (default 1e-7)")
+    cmd->add_option("--degree", fit.degree, "spline degree")->capture_default_str()->check(CLI::Range(1, 6));
+    cmd->add_option("--elements", fit.elements, "elements per patch direction")->capture_default_str()->check(CLI::Range(1, 64));
+    cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size")
+        ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--refine-above", fit.refine_above,
                     "seven patches: halve the knot spans under boundary elements farther than this fraction of the "
-                    "diagonal from the surface (default 0.015; 0: uniform knots)")
+                    "diagonal from the surface (0: uniform knots)")
+        ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--surface-above", fit.surface_above,
                     "pull the valid fit's boundary onto the input surface where it is farther than this fraction of "
-                    "the diagonal, keeping det J > 0 (default 0.005; 0: off)")
+                    "the diagonal, keeping det J > 0 (0: off)")
+        ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--refine-rounds", fit.refine_rounds, "at most this many refinement rounds (default 6)")
+    cmd->add_option("--refine-rounds", fit.refine_rounds, "at most this many refinement rounds")
+        ->capture_default_str()
         ->check(CLI::Range(0, 8));
   };
 

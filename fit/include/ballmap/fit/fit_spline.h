@@ -49,8 +49,10 @@ struct SplineFitOptions {
   double improve_below = 0.05;
   // Surface pass on a valid fit where its boundary is farther than surface_above from the input
   // surface, then regional passes where it stays above refinement.above
-  // (fit_boundary_to_surface); 0: none.
-  double surface_above = 0.005;
+  // (fit_boundary_to_surface); 0: none. By default the refinement's bound: the knot lines bring the
+  // least-squares fit within it, the pass the spots they did not; a smaller value pulls the whole
+  // boundary closer, at a cost that grows with the boundary it frees.
+  double surface_above = 0.015;
 };
 
 // What fit_spline did and reached.
