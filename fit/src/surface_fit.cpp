@@ -220,35 +220,45 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
   // its certificate finds folds between the check points).
   const std::vector<std::pair<const std::vector<double>*, SurfaceState>> states{{&valid, SurfaceState::latest},
                                                                                  {&best, SurfaceState::smallest_max}};
-  for (const auto& [state, name] : states) {
-    if (state->empty()) continue;
-    Multipatch candidate = with_unknowns(fit, points, *state);
-    SplineQuality q = spline_quality(candidate, ball, reference_volume);
-    if (q.certificate.negative > quality.certificate.negative) {
-      if (between_nodes)
-        between_nodes->insert(between_nodes->end(), q.certificate.negative_points.begin(), q.certificate.negative_points.end());
-      const CertificateRepairResult c = untangle_between_nodes(candidate, ball, reference_volume, q);
-      r.repair_rounds += c.rounds, r.work += c.work;
-    }
+  using Reason = SurfaceRejection::Reason;
+  // Why a state's boundary is not kept (its figures into r), if it is not.
+  const auto boundary_rejection = [&](const Multipatch& candidate, SurfaceState name) -> std::optional<SurfaceRejection> {
     const BoundaryError after = spline_boundary_error(candidate, surface, before.diagonal);
     r.max_after = after.max_rel, r.rms_after = after.rms_rel;
     if (region) {
       const std::vector<double> a2 = surface.squared_distances(boundary_points(candidate, used));
       r.region_max_after = std::sqrt(*std::max_element(a2.begin(), a2.end())) / before.diagonal;
+      if (r.region_max_after >= region_before)
+        return SurfaceRejection{name, Reason::region_max_not_falling, region_before, r.region_max_after, 0};
     }
-    using Reason = SurfaceRejection::Reason;
-    std::optional<SurfaceRejection> why;
-    const long folded = q.gauss.nonpositive + q.nodes.nonpositive;
-    if (region && r.region_max_after >= region_before)
-      why = SurfaceRejection{name, Reason::region_max_not_falling, region_before, r.region_max_after, 0};
-    else if (region ? after.max_rel > before.max_rel : after.max_rel >= before.max_rel)
-      why = SurfaceRejection{name, Reason::max_not_falling, before.max_rel, after.max_rel, 0};
-    else if (after.rms_rel > before.rms_rel)
-      why = SurfaceRejection{name, Reason::rms_rising, before.rms_rel, after.rms_rel, 0};
-    else if (folded > 0)
-      why = SurfaceRejection{name, Reason::folded_points, 0, 0, folded};
-    else if (q.certificate.negative > quality.certificate.negative)
-      why = SurfaceRejection{name, Reason::negative_elements, 0, 0, q.certificate.negative};
+    if (region ? after.max_rel > before.max_rel : after.max_rel >= before.max_rel)
+      return SurfaceRejection{name, Reason::max_not_falling, before.max_rel, after.max_rel, 0};
+    if (after.rms_rel > before.rms_rel) return SurfaceRejection{name, Reason::rms_rising, before.rms_rel, after.rms_rel, 0};
+    return std::nullopt;
+  };
+  for (const auto& [state, name] : states) {
+    if (state->empty()) continue;
+    Multipatch candidate = with_unknowns(fit, points, *state);
+    // The boundary first (cheap), then the quality checks and the certificate's repair, which moves
+    // control points: the boundary again after it.
+    std::optional<SurfaceRejection> why = boundary_rejection(candidate, name);
+    SplineQuality q;
+    if (!why) {
+      q = spline_quality(candidate, ball, reference_volume);
+      if (q.certificate.negative > quality.certificate.negative) {
+        if (between_nodes)
+          between_nodes->insert(between_nodes->end(), q.certificate.negative_points.begin(), q.certificate.negative_points.end());
+        const CertificateRepairResult c = untangle_between_nodes(candidate, ball, reference_volume, q);
+        r.repair_rounds += c.rounds, r.work += c.work;
+        why = boundary_rejection(candidate, name);
+      }
+    }
+    if (!why) {
+      if (const long folded = q.gauss.nonpositive + q.nodes.nonpositive; folded > 0)
+        why = SurfaceRejection{name, Reason::folded_points, 0, 0, folded};
+      else if (q.certificate.negative > quality.certificate.negative)
+        why = SurfaceRejection{name, Reason::negative_elements, 0, 0, q.certificate.negative};
+    }
     if (!why) {
       fit = std::move(candidate);
       quality = std::move(q);

@@ -87,9 +87,10 @@ struct SplineSurfaceFitResult {
 // join the energy and the step from the last valid state is halved (at most 3 times) until none
 // folds and E fell, else it is undone. It ends after 20 solves, when a solve lowers E by less than
 // 10⁻⁴ relatively and no point joins, or at work_limit. The latest valid state is written back if
-// spline_boundary_error's max falls, its rms does not rise, spline_quality finds det J > 0
-// at every point and its certificate no more negative elements than the fit's (where it finds
-// more, untangle_between_nodes first removes what it can), else on the same terms the valid state a solve started from with the smallest
+// spline_boundary_error's max falls and its rms does not rise (checked first), spline_quality
+// finds det J > 0 at every point and its certificate no more negative elements than the fit's
+// (where it finds more, untangle_between_nodes first removes what it can, and the boundary is
+// checked again), else on the same terms the valid state a solve started from with the smallest
 // max (a pull onto the surface can lower the rms and raise the max); quality is then its. A folded fit, or one whose boundary is within `above`
 // everywhere, is left untouched.
 // Then, while the boundary max is above regions_above (relative; 0: never), at most 16 regional
