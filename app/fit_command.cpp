@@ -212,6 +212,7 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
                {"min_volume_ratio_before", i.min_det_before}, {"min_volume_ratio_after", i.min_det_after},
                {"min_scaled_jacobian_before", i.min_scaled_before}, {"min_scaled_jacobian_tried", i.min_scaled_after},
                {"free_control_points", i.free_control_points}, {"active_points", i.active_points},
+               {"boundary_moved", i.boundary_moved}, {"boundary_max_move", i.boundary_max_move},
                {"solves", i.solves}, {"work", i.work}, {"seconds", i.seconds}};
   }
   if (r.surface) {

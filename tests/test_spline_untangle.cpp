@@ -272,6 +272,41 @@ TEST(SplineImprove, RaisesTheSmallestVolumeRatioLocally) {
   EXPECT_FALSE(fit.patches[0].control == before.patches[0].control);
 }
 
+// improve_spline on a skewed fit whose volume is fine: a shell control point under the sphere pushed
+// along the sphere by 1.5 spacings shears the elements there (smallest scaled Jacobian well below
+// the exact ball's 0.6, smallest D above 0.05). With the scaled Jacobian's trigger just above that
+// minimum the control points near it, the boundary ones tied, raise it; with neither trigger the
+// fit stays.
+TEST(SplineImprove, RaisesTheSmallestScaledJacobianOfASkewedFit) {
+  const Multipatch ball = cubed_sphere_ball(3, 8);
+  Multipatch fit = ball;
+  TensorVolume& shell = fit.patches[1];
+  const int i = 5, j = 5, k = shell.count(2) - 2;
+  const Eigen::RowVector3d step = shell.control.row(shell.index(i + 1, j, k)) - shell.control.row(shell.index(i, j, k));
+  shell.control.row(shell.index(i, j, k)) += 1.5 * step;
+  SplineQuality quality = spline_quality(fit, ball, 1);
+  const double skewed = std::min(quality.gauss.min_scaled, quality.nodes.min_scaled);
+  ASSERT_LT(skewed, 0.4);
+  ASSERT_EQ(quality.gauss.nonpositive + quality.nodes.nonpositive, 0);
+  Multipatch untouched = fit;
+  SplineQuality untouched_quality = quality;
+  const SplineImproveResult none = improve_spline(untouched, ball, 1, untouched_quality, 0, 0);
+  EXPECT_FALSE(none.improved);
+  EXPECT_EQ(none.free_control_points, 0);
+  expect_same_controls(untouched, fit);
+  const SplineImproveResult r = improve_spline(fit, ball, 1, quality, 0, skewed + 0.01);
+  std::printf("min scaled J %.4f -> %.4f, smallest D %.4f -> %.4f, %d free, %d boundary moved (max %.2e), %d solves\n",
+              r.min_scaled_before, r.min_scaled_after, r.min_det_before, r.min_det_after, r.free_control_points,
+              r.boundary_moved, r.boundary_max_move, r.solves);
+  EXPECT_TRUE(r.improved);
+  EXPECT_NEAR(r.min_scaled_before, skewed, 1e-15);
+  EXPECT_GT(r.min_scaled_after, skewed + 0.1);
+  EXPECT_TRUE(certify_jacobian(fit).positive());
+  EXPECT_NEAR(std::min(quality.gauss.min_scaled, quality.nodes.min_scaled), r.min_scaled_after, 1e-15);
+  EXPECT_LT(r.boundary_max_move, 0.05);  // the unit ball: a tenth of an element at most, about
+  for (int p : {0, 2, 3}) EXPECT_TRUE(fit.patches[p].control == ball.patches[p].control) << "patch " << p;
+}
+
 // A fit with a fold is untangle_spline's, one far from collapse needs nothing: both untouched.
 TEST(SplineImprove, LeavesFoldedAndGoodSplinesUntouched) {
   const Multipatch ball = cubed_sphere_ball(3, 3);

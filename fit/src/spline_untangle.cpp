@@ -19,6 +19,26 @@ namespace ballmap {
 
 using namespace detail;
 
+namespace {
+
+// The boundary global dofs of `dofs` whose control points differ between a and b, and the largest
+// such move.
+std::pair<int, double> boundary_moves(const MultipatchDofs& dofs, const Multipatch& a, const Multipatch& b) {
+  std::vector<char> seen(dofs.count, 0);
+  std::pair<int, double> r{0, 0.0};
+  for (size_t p = 0; p < a.patches.size(); ++p)
+    for (int i = 0; i < a.patches[p].control.rows(); ++i)
+      if (const int g = dofs.global[p][i]; dofs.on_boundary[g] && !seen[g]) {
+        seen[g] = 1;
+        const double move = (b.patches[p].control.row(i) - a.patches[p].control.row(i)).norm();
+        r.first += move > 0;
+        r.second = std::max(r.second, move);
+      }
+  return r;
+}
+
+}  // namespace
+
 double spline_untangle_energy(const Multipatch& fit, const Multipatch& ball, double eps, int node_intervals,
                               Eigen::VectorXd* gradient) {
   UntangleSetup s = untangle_setup(fit, ball, 0, std::max(node_intervals, 1));
@@ -169,15 +189,7 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   r.success = best_bad == 0;
   if (best_bad < bad_before) {
     work = std::move(best_net);
-    std::vector<char> seen(setup.dofs.count, 0);
-    for (size_t p = 0; p < fit.patches.size(); ++p)
-      for (int a = 0; a < fit.patches[p].control.rows(); ++a)
-        if (const int g = setup.dofs.global[p][a]; setup.dofs.on_boundary[g] && !seen[g]) {
-          seen[g] = 1;
-          const double move = (work.patches[p].control.row(a) - fit.patches[p].control.row(a)).norm();
-          r.boundary_moved += move > 0;
-          r.boundary_max_move = std::max(r.boundary_max_move, move);
-        }
+    std::tie(r.boundary_moved, r.boundary_max_move) = boundary_moves(setup.dofs, fit, work);
     fit = std::move(work);
   }
   r.seconds = seconds();
@@ -200,8 +212,12 @@ CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch
   return r;
 }
 
-SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
-                                   double below, long work_limit) {
+namespace {
+
+// One stage of improve_spline: the interior control points near the low points, or (boundary) the
+// boundary ones too, tied (scaled_below 0: the volume ratio's trigger only).
+SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
+                                  double below, double scaled_below, long work_limit, bool boundary) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   UntangleSetup setup = untangle_setup(fit, ball, 0, 0);
@@ -213,15 +229,36 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
   double gauss_min = 0, node_min = 0;
   r.work = measure_all(setup, fit, det, gauss_bad, gauss_min, node_bad, node_min);
   r.min_det_before = r.min_det_after = std::min(gauss_min, node_min);
-  if (gauss_bad + node_bad > 0 || !(r.min_det_before <= below)) {
+  r.min_scaled_before = r.min_scaled_after = std::min(quality.gauss.min_scaled, quality.nodes.min_scaled);
+  if (gauss_bad + node_bad > 0 || !(r.min_det_before <= below || r.min_scaled_before <= scaled_below)) {
     r.seconds = seconds();
     return r;
   }
-  r.min_scaled_before = r.min_scaled_after = std::min(quality.gauss.min_scaled, quality.nodes.min_scaled);
-  // The interior control points near the low points, every low point of their elements in the
-  // energy, the barrier (ε = 0) minimized from the valid fit.
+  // The check points with a scaled Jacobian <= scaled_below (where det J_ball > 0) and their elements.
+  std::vector<std::array<int, 3>> skewed;  // (patch, grid, point)
+  std::vector<std::vector<char>> skewed_elements(points.size());
+  for (int p = 0; p < static_cast<int>(points.size()); ++p) {
+    skewed_elements[p].assign(points[p].in_energy.size(), 0);
+    for (int grid = 0; grid < 2; ++grid) {
+      const CheckGrid& G = points[p].checks[grid];
+      const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
+      fit.patches[p].for_each_grid_jacobian({G.dirs[0].node, G.dirs[1].node, G.dirs[2].node},
+                                            [&](int i, int j, int k, const Eigen::Matrix3d& J) {
+                                              const int q = i + mu * (j + mv * k);
+                                              const double lengths = J.col(0).norm() * J.col(1).norm() * J.col(2).norm();
+                                              if (G.ball_det[q] > 0 && J.determinant() <= scaled_below * lengths) {
+                                                skewed.push_back({p, grid, q});
+                                                skewed_elements[p][element_of(points[p], G, q)] = 1;
+                                              }
+                                            });
+    }
+  }
+  // The control points near the low points (the boundary ones anchored), those of their elements
+  // and the nodes on the sphere there in the energy, the barrier (ε = 0) minimized from the valid fit.
   std::vector<char> movable = near_low(setup, fit, det, 1, below);
-  choose_unknowns(setup, fit, fit, movable, false);
+  const std::vector<char> near_skewed = near_elements(setup, fit, skewed_elements, 1);
+  for (size_t g = 0; g < movable.size(); ++g) movable[g] = movable[g] || near_skewed[g];
+  choose_unknowns(setup, fit, fit, movable, boundary);
   r.free_control_points = setup.unknowns;
   if (setup.unknowns == 0) {
     r.seconds = seconds();
@@ -229,6 +266,12 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
   }
   const SplineEnergy energy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
   activate_low(setup, ball, det, below);
+  if (boundary) activate_boundary_sides(setup, ball);
+  for (const auto& [p, grid, q] : skewed)
+    if (const PatchPoints& P = points[p]; !P.checks[grid].is_active[q] && P.checks[grid].may_activate &&
+                                          P.in_energy[element_of(P, P.checks[grid], q)])
+      activate(setup, ball, p, grid, q);
+  const std::vector<double> setup_start = x;
   std::vector<double> valid = x;  // the latest state with det J > 0 at every check point
   double valid_min = r.min_det_before;
   while (r.work + energy.work() < work_limit) {
@@ -250,13 +293,15 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
   }
   for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
   r.work += energy.work();
-  if (valid_min > r.min_det_before) {
+  if (r.solves > 0 && valid != setup_start) {
     Multipatch improved = with_unknowns(fit, points, valid);
     SplineQuality q = spline_quality(improved, ball, reference_volume);
     r.min_scaled_after = std::min(q.gauss.min_scaled, q.nodes.min_scaled);
     // Kept only if the certificate finds no element negative that was not before.
-    if (r.min_scaled_after >= r.min_scaled_before && q.gauss.nonpositive + q.nodes.nonpositive == 0 &&
-        q.certificate.negative <= quality.certificate.negative) {
+    if ((valid_min > r.min_det_before || r.min_scaled_after > r.min_scaled_before) &&
+        valid_min >= std::min(r.min_det_before, below) && r.min_scaled_after >= r.min_scaled_before &&
+        q.gauss.nonpositive + q.nodes.nonpositive == 0 && q.certificate.negative <= quality.certificate.negative) {
+      std::tie(r.boundary_moved, r.boundary_max_move) = boundary_moves(setup.dofs, fit, improved);
       fit = std::move(improved);
       quality = std::move(q);
       r.min_det_after = valid_min;
@@ -264,6 +309,24 @@ SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, doub
     }
   }
   r.seconds = seconds();
+  return r;
+}
+
+}  // namespace
+
+SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
+                                   double below, double scaled_below, long work_limit) {
+  SplineImproveResult r = improve_stage(fit, ball, reference_volume, quality, below, 0, work_limit, false);
+  const double min_det = r.improved ? r.min_det_after : r.min_det_before;
+  const double min_scaled = std::min(quality.gauss.min_scaled, quality.nodes.min_scaled);
+  if (!(min_det <= below || min_scaled <= scaled_below) || r.work >= work_limit) return r;
+  const SplineImproveResult b = improve_stage(fit, ball, reference_volume, quality, below, scaled_below, work_limit - r.work, true);
+  r.free_control_points = std::max(r.free_control_points, b.free_control_points);
+  r.active_points = std::max(r.active_points, b.active_points);
+  r.solves += b.solves, r.work += b.work, r.seconds += b.seconds;
+  r.boundary_moved = b.boundary_moved, r.boundary_max_move = b.boundary_max_move;
+  if (b.improved || !r.improved) r.min_det_after = b.min_det_after, r.min_scaled_after = b.min_scaled_after;
+  r.improved = r.improved || b.improved;
   return r;
 }
 

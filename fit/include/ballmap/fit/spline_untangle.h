@@ -120,25 +120,33 @@ CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch
                                                SplineQuality& quality, int rounds = 3, long work_limit = kUntangleWork);
 
 // Quality improvement of a valid fit (det J > 0 at every check point of untangle_spline's
-// defaults): the interior control points whose functions are nonzero within one element of a
-// check point with D <= below minimize untangle_spline's E_0 (ε = 0: the barrier, the energy
-// +∞ where some D <= 0) over the Gauss points of their elements and an active set of the check
-// points there with D <= below, by L-BFGS solves (at most 100 iterations each). After each solve
-// both check grids are evaluated: a check point folded outside the energy joins it and the solve
-// is undone; new points with D <= below join it. It ends when a solve lowers E_0 by less than
-// 10⁻³ relatively and no point joins, when a fold would need no new point, or at work_limit
-// (untangle_spline's unit). The latest valid state is written back if its smallest D over the
-// check points is larger than the fit's, its smallest scaled Jacobian (spline_quality's) is not
-// smaller and spline_quality's certificate finds no more negative elements; the boundary and
-// every other control point stay bit for bit. E_0 is smallest where J is a similarity of volume
-// ratio 1 relative to the ball layout, so it raises the smallest D where the fit was close to
-// collapse (and the scaled Jacobian there, mostly). A fit with det J <= 0
-// somewhere, or with every D > below, is left untouched.
+// defaults), in two stages. First the interior control points whose functions are nonzero within
+// one element of a check point with D <= below minimize untangle_spline's E_0 (ε = 0: the
+// barrier, the energy +∞ where some D <= 0) over the Gauss points of their elements and an active
+// set of the check points there: those low points at first. Then, if some point has D <= below or
+// a scaled Jacobian det J_fit / (|J_u| |J_v| |J_w|) <= scaled_below, the same from there for the
+// control points near those points, the boundary ones among them too, tied to their positions as in
+// untangle_spline's boundary rounds (moving one by h/10 costs about an undistorted element's
+// energy), and the nodes on the sphere in their elements in the energy: next to the sphere only
+// they can lift a skewed element. Each stage: L-BFGS solves (at most 100 iterations each); after
+// each solve both check grids are evaluated: a check point folded outside the energy joins it and
+// the solve is undone; new points with D <= below join it. It ends when a solve lowers E_0 by less
+// than 10⁻³ relatively and no point joins, when a fold would need no new point, or at work_limit
+// (untangle_spline's unit; the second stage has what the first left). Its latest valid state is
+// written back if it raises the smallest D over the check points or spline_quality's smallest
+// scaled Jacobian, lowers neither (D not below min(D before, below)) and spline_quality's
+// certificate finds no more negative elements; every other control point stays bit for bit. E_0
+// is smallest where J is a similarity of volume ratio 1 relative to the ball layout, where the
+// scaled Jacobian is the layout's, so it raises both where the fit was close to collapse or
+// skewed. A fit with det J <= 0 somewhere, or with every D > below and every scaled Jacobian >
+// scaled_below, is left untouched.
 struct SplineImproveResult {
   bool improved = false;
   double min_det_before = 0, min_det_after = 0;        // smallest D over both check grids
   double min_scaled_before = 0, min_scaled_after = 0;  // smallest scaled Jacobian (after: of the state tried)
   int free_control_points = 0;
+  int boundary_moved = 0;        // boundary control points (global dofs) moved, if written back
+  double boundary_max_move = 0;  // the largest such move (model units)
   long active_points = 0;  // check points in the energy at the end
   int solves = 0;
   long work = 0;
@@ -147,7 +155,7 @@ struct SplineImproveResult {
 // quality: spline_quality(fit, ball, reference_volume) on entry; replaced by the written-back
 // state's when the fit changes.
 SplineImproveResult improve_spline(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
-                                   double below = 0.05, long work_limit = kImproveWork);
+                                   double below = 0.05, double scaled_below = 0.05, long work_limit = kImproveWork);
 
 // E_ε of untangle_spline at fit's control points with A = every node of the jacobian_nodes grid of
 // node_intervals per element where det J_ball > 0 (0: A empty, the Gauss points only) and,
