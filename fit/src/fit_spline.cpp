@@ -194,7 +194,9 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
     const SplineImproveResult i = improve_spline(result.spline, result.layout, volume, result.quality, options.improve_below,
                                                    options.improve_scaled_below);
     if (i.free_control_points > 0) {
-      say(log, "quality: ", i.improved ? "kept" : "not kept (neither the smallest volume ratio nor the min scaled Jacobian would rise without the other falling)", ": smallest volume ratio ",
+      say(log, "quality: ",
+          i.improved ? "kept" : "not kept (neither the smallest volume ratio nor the min scaled Jacobian would rise without the other falling)",
+          ": smallest volume ratio ",
           i.min_det_before, " -> ", i.min_det_after, ", min scaled Jacobian ", i.min_scaled_before, " -> ", i.min_scaled_after,
           ", ", i.free_control_points, " free control points, ", i.boundary_moved, " boundary control points moved (at most ",
           i.boundary_max_move / diagonal, " of the diagonal), ", i.solves, " solves, ", i.work, " point evaluations, ",
