@@ -238,7 +238,7 @@ hfit = json.load(open(harmonic_report)).get("fit", {}) if os.path.exists(harmoni
 expect(code == 0 and hfit.get("map") == "harmonic" and hfit.get("boundary_rms_error_rel") != fit.get("boundary_rms_error_rel")
        and hfit.get("knot_lines") == fit.get("knot_lines") and hfit.get("control_points") == fit.get("control_points"),
        "fit --map harmonic --knot-lines fits the harmonic image on the OMT fit's knot lines: %s" % err.strip()[-200:])
-# Its boundary max error (0.45%) is under the default --surface-above 0.005: no surface pass. With
+# Its boundary max error (0.45%) is under the default --surface-above (0.015): no surface pass. With
 # 0.002 the control points near the far elements pull the boundary onto the surface.
 expect(fit.get("surface") is None, "no surface pass where the boundary is within --surface-above: %s" % fit.get("surface"))
 surface_report = os.path.join(work, "fit-surface.json")
