@@ -239,7 +239,7 @@ SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, doubl
   std::vector<std::vector<char>> skewed_elements(points.size());
   for (int p = 0; p < static_cast<int>(points.size()); ++p) {
     skewed_elements[p].assign(points[p].in_energy.size(), 0);
-    for (int grid = 0; grid < 2; ++grid) {
+    for (int grid = 0; grid < 2 && scaled_below > 0; ++grid) {
       const CheckGrid& G = points[p].checks[grid];
       const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
       fit.patches[p].for_each_grid_jacobian({G.dirs[0].node, G.dirs[1].node, G.dirs[2].node},
