@@ -213,6 +213,14 @@ cert = fit.get("jacobian_certificate") or {}
 expect(cert.get("elements", 0) > 0 and cert.get("certified") == cert.get("elements") and cert.get("negative") == 0
        and 0 < cert.get("min_det_j_lower_bound", 0) <= fit.get("min_det_j", 0) and "det J certificate: positive proved" in err,
        "fit proves det J > 0 on every element, with a lower bound below the sampled minimum: %s" % cert)
+# The scaled Jacobian: its minimum, first percentile and mean in order, and the minimum's place in
+# the parameter cube of one of the seven patches.
+worst = fit.get("min_scaled_jacobian_at") or {}
+expect(0 < fit.get("min_scaled_jacobian", 0) <= fit.get("p1_scaled_jacobian", 0) <= fit.get("mean_scaled_jacobian", 0) <= 1
+       and worst.get("patch") in range(7) and len(worst.get("uvw", [])) == 3 and all(0 <= t <= 1 for t in worst["uvw"])
+       and "scaled Jacobian: mean" in err,
+       "fit reports the scaled Jacobian's minimum, p1 and mean, and where the minimum is: %s" %
+       {k: fit.get(k) for k in ["min_scaled_jacobian", "p1_scaled_jacobian", "mean_scaled_jacobian", "min_scaled_jacobian_at"]})
 expect(all(os.path.exists(os.path.join(work, f)) for f in ["ellipsoid-mfem.mesh", "vts/ellipsoid.pvd",
                                                             "ellipsoid-spline.json", "ellipsoid.vdb"]),
        "fit --mfem --vts --json --vdb write their files")
