@@ -27,8 +27,7 @@ class JacobianAccumulator {
   }
   void add(const PatchPoint& at, const Eigen::Matrix3d& J, double weight) {
     const double det = J.determinant();
-    const double lengths = J.col(0).norm() * J.col(1).norm() * J.col(2).norm();
-    const double scaled = lengths > 0 ? det / lengths : 0;
+    const double scaled = scaled_jacobian(J);
     s_.volume += weight * det;
     s_.min_det = std::min(s_.min_det, det);
     s_.max_det = std::max(s_.max_det, det);
@@ -57,6 +56,11 @@ class JacobianAccumulator {
 };
 
 }  // namespace
+
+double scaled_jacobian(const Eigen::Matrix3d& J) {
+  const double lengths = J.col(0).norm() * J.col(1).norm() * J.col(2).norm();
+  return lengths > 0 ? J.determinant() / lengths : 0;
+}
 
 JacobianStats gauss_jacobian_stats(const Multipatch& mp, int n) {
   JacobianAccumulator acc;

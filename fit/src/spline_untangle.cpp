@@ -245,8 +245,7 @@ SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, doubl
       fit.patches[p].for_each_grid_jacobian({G.dirs[0].node, G.dirs[1].node, G.dirs[2].node},
                                             [&](int i, int j, int k, const Eigen::Matrix3d& J) {
                                               const int q = i + mu * (j + mv * k);
-                                              const double lengths = J.col(0).norm() * J.col(1).norm() * J.col(2).norm();
-                                              if (G.ball_det[q] > 0 && J.determinant() <= scaled_below * lengths) {
+                                              if (G.ball_det[q] > 0 && scaled_jacobian(J) <= scaled_below) {
                                                 skewed.push_back({p, grid, q});
                                                 skewed_elements[p][element_of(points[p], G, q)] = 1;
                                               }

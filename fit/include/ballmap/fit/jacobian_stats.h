@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "ballmap/core/multipatch.h"
 
 namespace ballmap {
@@ -20,6 +22,10 @@ struct JacobianStats {
   double min_scaled = 0, mean_scaled = 0, p1_scaled = 0;
   PatchPoint min_scaled_at;
 };
+
+// The scaled Jacobian det J / (|J_u| |J_v| |J_w|) of J (columns J_u, J_v, J_w), in [-1, 1]; 0 where
+// a column vanishes.
+double scaled_jacobian(const Eigen::Matrix3d& J);
 
 // Over the n³ Gauss points of every element of every patch (n >= 1). For a polynomial det J of
 // degree 3p-1 per direction, n >= (3p)/2 integrates the volume exactly.
