@@ -33,14 +33,15 @@ double max_error(const Multipatch& fit, const Exact& exact, int m = 21) {
 }
 
 // The least-squares fit (λ = 0) of exact samples of the seven-patch ball map on `net`.
-Multipatch fit_exact_ball(const Multipatch& net, int p, double smoothing = 0, double smoothing_span = 0) {
+Multipatch fit_exact_ball(const Multipatch& net, int p, double smoothing = 0, double smoothing_span = 0,
+                          const ElementFactors& element_smoothing = {}) {
   Eigen::VectorXi patch;
   RowMatrixX3d uvw;
   Eigen::VectorXd w;
   fit_sample_points(net, p + 1, patch, uvw, w);
   RowMatrixX3d Y(patch.size(), 3);
   for (int s = 0; s < patch.size(); ++s) Y.row(s) = cubed_sphere_map(patch(s), uvw.row(s).transpose()).transpose();
-  return fit_least_squares(net, p + 1, Y, smoothing, nullptr, smoothing_span);
+  return fit_least_squares(net, p + 1, Y, smoothing, nullptr, smoothing_span, element_smoothing);
 }
 Multipatch fit_exact_ball(int p, int n, double smoothing = 0) { return fit_exact_ball(cubed_sphere_ball(p, n), p, smoothing); }
 
@@ -114,6 +115,46 @@ TEST(SplineFit, SmoothingSpanScalesThePenaltyAsTheFourthPowerOfTheElementSize) {
   EXPECT_LT(difference(fit_exact_ball(fine, 3, 1e-4, 0.25), fit_exact_ball(fine, 3, 1e-4 / 16)), 1e-12);
   // ... and that is not the unscaled λ: the bias differs by far more than round-off.
   EXPECT_GT(difference(fit_exact_ball(fine, 3, 1e-4, 0.25), fit_exact_ball(fine, 3, 1e-4)), 1e-4);
+}
+
+TEST(SplineFit, ElementSmoothingFactorsScaleThePenaltyElementByElement) {
+  // On graded knot lines with the span scaling: the factor f on every element is λ·f, 1 on every
+  // element is λ; f on some elements lies between, and changes the fit most on those elements.
+  CubedSphereKnots knots = CubedSphereKnots::uniform(4);
+  for (std::vector<double>& axis : knots.axes) axis.insert(axis.begin() + 1, 0.5 * (axis[0] + axis[1]));
+  const Multipatch net = cubed_sphere_ball(3, knots);
+  const auto elements = [&](int p) {
+    int n = 1;
+    for (const BSplineBasis& b : net.patches[p].bases) n *= static_cast<int>(b.breakpoints().size()) - 1;
+    return n;
+  };
+  ElementFactors ones(net.patches.size()), tens(net.patches.size()), some(net.patches.size());
+  for (size_t p = 0; p < net.patches.size(); ++p) {
+    ones[p].assign(elements(p), 1.0), tens[p].assign(elements(p), 10.0), some[p].assign(elements(p), 1.0);
+  }
+  some[3][0] = 1e4;  // the corner element of patch 3 (u = v = w = 0)
+  const auto difference = [&](const Multipatch& a, const Multipatch& b, int only = -1) {
+    double e = 0;
+    for (int k = 0; k < static_cast<int>(a.patches.size()); ++k)
+      if (only < 0 || k == only) e = std::max(e, (a.patches[k].control - b.patches[k].control).cwiseAbs().maxCoeff());
+    return e;
+  };
+  const double lambda = 1e-3;
+  const Multipatch plain = fit_exact_ball(net, 3, lambda, 0.25);
+  EXPECT_LT(difference(fit_exact_ball(net, 3, lambda, 0.25, ones), plain), 1e-12);
+  EXPECT_LT(difference(fit_exact_ball(net, 3, lambda, 0.25, tens), fit_exact_ball(net, 3, 10 * lambda, 0.25)), 1e-12);
+  const Multipatch local = fit_exact_ball(net, 3, lambda, 0.25, some);
+  EXPECT_GT(difference(local, plain), 1e-4);
+  // The corner's control point moves; the shell on the far side of the ball (patch 3 is the +y
+  // shell, 4 the -y one) hardly does.
+  EXPECT_GT(std::abs(local.patches[3].control(0, 0) - plain.patches[3].control(0, 0)) +
+                std::abs(local.patches[3].control(0, 1) - plain.patches[3].control(0, 1)) +
+                std::abs(local.patches[3].control(0, 2) - plain.patches[3].control(0, 2)),
+            1e-4);
+  EXPECT_LT(difference(local, plain, 4), 1e-2 * difference(local, plain));
+  EXPECT_THROW(fit_exact_ball(net, 3, lambda, 0.25, ElementFactors(2)), std::invalid_argument);
+  some[3][0] = 0.5;
+  EXPECT_THROW(fit_exact_ball(net, 3, lambda, 0.25, some), std::invalid_argument);
 }
 
 TEST(SplineFit, InverseMapOfIdentityAndAffineSource) {

@@ -25,16 +25,23 @@ namespace {
 // product of the three directions' weights is (h/span)⁴ on an element of edge h.
 struct Gram1D {
   Eigen::MatrixXd M, G, K, Ms, Gs, Ks;
+  // Per element (knot span of nonzero length): the index of its first function and its (p+1)²
+  // blocks of Ms, Gs and Ks.
+  std::vector<int> first;
+  std::vector<Eigen::MatrixXd> element_Ms, element_Gs, element_Ks;
 };
 Gram1D gram_matrices(const BSplineBasis& basis, int q, double span_length) {
   const int n = basis.count(), p = basis.degree();
   const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(n, n);
-  Gram1D g{zero, zero, zero, zero, zero, zero};
+  const Eigen::MatrixXd block = Eigen::MatrixXd::Zero(p + 1, p + 1);
+  Gram1D g{zero, zero, zero, zero, zero, zero, {}, {}, {}, {}};
   const auto b = basis.breakpoints();
   for (size_t e = 0; e + 1 < b.size(); ++e) {
     const double scale = span_length > 0 ? std::pow((b[e + 1] - b[e]) / span_length, 4.0 / 3.0) : 1.0;
     Eigen::VectorXd t, w;
     gauss_legendre(q, b[e], b[e + 1], t, w);
+    g.first.push_back(basis.span(0.5 * (b[e] + b[e + 1])) - p);
+    g.element_Ms.push_back(block), g.element_Gs.push_back(block), g.element_Ks.push_back(block);
     for (int s = 0; s < q; ++s) {
       const int span = basis.span(t(s));
       const Eigen::MatrixXd D = basis.derivatives(span, t(s), 2);
@@ -44,11 +51,15 @@ Gram1D gram_matrices(const BSplineBasis& basis, int q, double span_length) {
           g.M(r, c) += w(s) * D(0, i) * D(0, j);
           g.G(r, c) += w(s) * D(1, i) * D(1, j);
           g.K(r, c) += w(s) * D(2, i) * D(2, j);
-          g.Ms(r, c) += scale * w(s) * D(0, i) * D(0, j);
-          g.Gs(r, c) += scale * w(s) * D(1, i) * D(1, j);
-          g.Ks(r, c) += scale * w(s) * D(2, i) * D(2, j);
+          g.element_Ms.back()(i, j) += scale * w(s) * D(0, i) * D(0, j);
+          g.element_Gs.back()(i, j) += scale * w(s) * D(1, i) * D(1, j);
+          g.element_Ks.back()(i, j) += scale * w(s) * D(2, i) * D(2, j);
         }
     }
+    const int f = g.first.back();
+    g.Ms.block(f, f, p + 1, p + 1) += g.element_Ms.back();
+    g.Gs.block(f, f, p + 1, p + 1) += g.element_Gs.back();
+    g.Ks.block(f, f, p + 1, p + 1) += g.element_Ks.back();
   }
   return g;
 }
@@ -81,7 +92,10 @@ void fit_sample_points(const Multipatch& net, int q, Eigen::VectorXi& patch, Row
 }
 
 Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing, Eigen::VectorXd* residuals,
-                             double smoothing_span) {
+                             double smoothing_span, const ElementFactors& element_smoothing) {
+  if (!element_smoothing.empty() && element_smoothing.size() != net.patches.size())
+    throw std::invalid_argument("spline fit: element smoothing factors for " + std::to_string(element_smoothing.size()) +
+                                " patches of " + std::to_string(net.patches.size()));
   for (const TensorVolume& V : net.patches)
     for (const BSplineBasis& b : V.bases)
       if (q < b.degree() + 1)
@@ -122,6 +136,41 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
                 const int row = numbering[k][V.index(i0, j0, k0)], col = numbering[k][V.index(i1, j1, k1)];
                 if (row >= col) triplets.emplace_back(row, col, data + smoothing * hessian);
               }
+    // The extra penalty (factor - 1) λ ∫_e |D²x|² of the elements with a factor > 1, element by element.
+    if (element_smoothing.empty()) continue;
+    const int ne0 = static_cast<int>(g[0].first.size()), ne1 = static_cast<int>(g[1].first.size()),
+              ne2 = static_cast<int>(g[2].first.size());
+    if (static_cast<int>(element_smoothing[k].size()) != ne0 * ne1 * ne2)
+      throw std::invalid_argument("spline fit: " + std::to_string(element_smoothing[k].size()) +
+                                  " element smoothing factors for the " + std::to_string(ne0 * ne1 * ne2) +
+                                  " elements of patch " + std::to_string(k));
+    for (int ek = 0; ek < ne2; ++ek)
+      for (int ej = 0; ej < ne1; ++ej)
+        for (int ei = 0; ei < ne0; ++ei) {
+          const double factor = element_smoothing[k][ei + ne0 * (ej + ne1 * ek)];
+          if (!(factor >= 1)) throw std::invalid_argument("spline fit: element smoothing factor < 1");
+          if (factor == 1) continue;
+          const double extra = (factor - 1) * smoothing;
+          const Eigen::MatrixXd &Mu = g[0].element_Ms[ei], &Mv = g[1].element_Ms[ej], &Mw = g[2].element_Ms[ek];
+          const Eigen::MatrixXd &Gu = g[0].element_Gs[ei], &Gv = g[1].element_Gs[ej], &Gw = g[2].element_Gs[ek];
+          const Eigen::MatrixXd &Ku = g[0].element_Ks[ei], &Kv = g[1].element_Ks[ej], &Kw = g[2].element_Ks[ek];
+          for (int c0 = 0; c0 <= p[2]; ++c0)
+            for (int b0 = 0; b0 <= p[1]; ++b0)
+              for (int a0 = 0; a0 <= p[0]; ++a0) {
+                const int row = numbering[k][V.index(g[0].first[ei] + a0, g[1].first[ej] + b0, g[2].first[ek] + c0)];
+                for (int c1 = 0; c1 <= p[2]; ++c1)
+                  for (int b1 = 0; b1 <= p[1]; ++b1)
+                    for (int a1 = 0; a1 <= p[0]; ++a1) {
+                      const int col = numbering[k][V.index(g[0].first[ei] + a1, g[1].first[ej] + b1, g[2].first[ek] + c1)];
+                      if (row < col) continue;
+                      const double hessian = Ku(a0, a1) * Mv(b0, b1) * Mw(c0, c1) + Mu(a0, a1) * Kv(b0, b1) * Mw(c0, c1) +
+                                             Mu(a0, a1) * Mv(b0, b1) * Kw(c0, c1) +
+                                             2 * (Gu(a0, a1) * Gv(b0, b1) * Mw(c0, c1) + Gu(a0, a1) * Mv(b0, b1) * Gw(c0, c1) +
+                                                  Mu(a0, a1) * Gv(b0, b1) * Gw(c0, c1));
+                      triplets.emplace_back(row, col, extra * hessian);
+                    }
+              }
+        }
   }
   for (int s = 0; s < patch.size(); ++s) {
     const TensorVolume& V = net.patches[patch(s)];
@@ -174,7 +223,7 @@ Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, cons
 }
 
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const Multipatch& net, const FitOptions& options,
-                           FitStats* stats) {
+                           FitStats* stats, const ElementFactors& element_smoothing) {
   const auto start = std::chrono::steady_clock::now();
   if (source.rows() != ball.V.rows())
     throw std::invalid_argument("spline fit: " + std::to_string(source.rows()) + " source positions for " +
@@ -190,10 +239,11 @@ Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, cons
   RowMatrixX3d X(patch.size(), 3);
   for (int s = 0; s < patch.size(); ++s) X.row(s) = ball_layout_map(options.layout, patch(s), uvw.row(s).transpose());
   long in_gap = 0;
-  const RowMatrixX3d Y = inverse_map_at(ball, source, X, &in_gap);
+  const BallLocator locator(ball);
+  const RowMatrixX3d Y = inverse_map_at(locator, source, X, &in_gap);
   Eigen::VectorXd residuals;
   Multipatch fit = fit_least_squares(net, q, Y, options.smoothing, &residuals,
-                                     options.smoothing_span > 0 ? options.smoothing_span : 1.0 / options.elements);
+                                     options.smoothing_span > 0 ? options.smoothing_span : 1.0 / options.elements, element_smoothing);
   if (stats) {
     const double diagonal = (source.colwise().maxCoeff() - source.colwise().minCoeff()).norm();
     stats->samples = patch.size();

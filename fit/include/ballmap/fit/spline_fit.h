@@ -3,6 +3,8 @@
 // least-squares problem on the merged control net of a ball layout (sparse Cholesky, CHOLMOD).
 #pragma once
 
+#include <vector>
+
 #include "ballmap/core/tet_mesh.h"
 #include "ballmap/core/multipatch.h"
 
@@ -11,6 +13,10 @@ namespace ballmap {
 class BallLocator;  // ball_locator.h
 
 enum class BallLayout { seven, single };
+
+// A number per element of every patch of a multipatch: factors[p][i + n_u (j + n_v k)] for element
+// (i, j, k) of patch p (knot spans of nonzero length, n_u by n_v by n_w).
+using ElementFactors = std::vector<std::vector<double>>;
 
 // The exact map of patch `patch` of the layout (cubed_sphere_map or single_patch_ball_map).
 Eigen::Vector3d ball_layout_map(BallLayout layout, int patch, const Eigen::Vector3d& uvw);
@@ -34,8 +40,12 @@ void fit_sample_points(const Multipatch& net, int q, Eigen::VectorXi& patch, Row
 // With smoothing_span > 0 the penalty is λ Σ_elements (h_u h_v h_w / smoothing_span³)^(4/3) ∫_e |D²x|²,
 // h_d the element's knot spans: relative to the data term the same on every element when the
 // knot lines are graded (it acts at the scale of the element), λ on elements of span smoothing_span.
+// element_smoothing (empty, or one vector per patch with a factor >= 1 per element, u fastest, as
+// ElementFactors) multiplies each element's penalty. Throws std::invalid_argument on wrong sizes or
+// a factor < 1.
 Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y, double smoothing,
-                             Eigen::VectorXd* residuals = nullptr, double smoothing_span = 0);
+                             Eigen::VectorXd* residuals = nullptr, double smoothing_span = 0,
+                             const ElementFactors& element_smoothing = {});
 
 // The inverse map ball -> solid at the points X (#X by 3, in the closed unit ball) of the ball
 // mesh `ball` with vertex images `source`: X pulled onto the polyhedron
@@ -83,7 +93,9 @@ Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, cons
 // The same on the layout `net` instead of ball_layout(options.layout, options.degree,
 // options.elements): a multipatch of options.layout with the same patches, e.g. a cubed_sphere_ball
 // on graded knot lines (options.degree and options.elements are not used).
+// element_smoothing: fit_least_squares's.
 Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, const Multipatch& net,
-                           const FitOptions& options, FitStats* stats = nullptr);
+                           const FitOptions& options, FitStats* stats = nullptr,
+                           const ElementFactors& element_smoothing = {});
 
 }  // namespace ballmap
