@@ -576,18 +576,23 @@ std::vector<char> near_elements(const UntangleSetup& s, const Multipatch& work, 
   return movable;
 }
 
-std::vector<char> near_low(const UntangleSetup& s, const Multipatch& work,
-                           const std::array<std::vector<std::vector<double>>, 2>& det, int rings, double level) {
+std::vector<std::vector<char>> low_elements(const UntangleSetup& s, const std::array<std::vector<std::vector<double>>, 2>& det,
+                                            double level) {
   std::vector<std::vector<char>> low(s.points.size());
   for (size_t p = 0; p < s.points.size(); ++p) {
     const PatchPoints& P = s.points[p];
-    low[p].assign(P.in_energy.size(), 0);
+    low[p].assign(static_cast<size_t>(P.elements[0]) * P.elements[1] * P.elements[2], 0);
     for (int grid = 0; grid < 2; ++grid)
       for (size_t q = 0; q < det[grid][p].size(); ++q)
         if (const double b = P.checks[grid].ball_det[q]; b > 0 && det[grid][p][q] * s.cube <= level * b)
           low[p][element_of(P, P.checks[grid], static_cast<int>(q))] = 1;
   }
-  return near_elements(s, work, low, rings);
+  return low;
+}
+
+std::vector<char> near_low(const UntangleSetup& s, const Multipatch& work,
+                           const std::array<std::vector<std::vector<double>>, 2>& det, int rings, double level) {
+  return near_elements(s, work, low_elements(s, det, level), rings);
 }
 
 void activate(UntangleSetup& s, const Multipatch& ball, int p, int grid, int point) {

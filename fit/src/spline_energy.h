@@ -210,6 +210,11 @@ void choose_unknowns(UntangleSetup& s, const Multipatch& fit, const Multipatch& 
 std::vector<char> near_elements(const UntangleSetup& s, const Multipatch& work, const std::vector<std::vector<char>>& marked,
                                 int rings);
 
+// The elements (marked[p] as near_elements takes them) holding a check point with D <= level
+// (level 0: det J_fit <= 0; det: update_check_dets of both grids) where det J_ball > 0.
+std::vector<std::vector<char>> low_elements(const UntangleSetup& s, const std::array<std::vector<std::vector<double>>, 2>& det,
+                                            double level);
+
 // near_elements of the elements holding a check point with D <= level (level 0: det J_fit <= 0;
 // det: update_check_dets of both grids) where det J_ball > 0.
 std::vector<char> near_low(const UntangleSetup& s, const Multipatch& work,

@@ -196,6 +196,17 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
   return r;
 }
 
+FoldedElements folded_elements(const Multipatch& fit, const Multipatch& ball) {
+  UntangleSetup s = untangle_setup(fit, ball, 0, 0);
+  std::array<std::vector<std::vector<double>>, 2> det;
+  long gauss_bad = 0, node_bad = 0;
+  double gauss_min = 0, node_min = 0;
+  measure_all(s, fit, det, gauss_bad, gauss_min, node_bad, node_min);
+  FoldedElements f{low_elements(s, det, 0), gauss_bad + node_bad, 0};
+  for (const PatchPoints& P : s.points) f.points += static_cast<long>(P.checks[0].ball_det.size() + P.checks[1].ball_det.size());
+  return f;
+}
+
 CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch& ball, double reference_volume,
                                                SplineQuality& quality, int rounds, long work_limit) {
   CertificateRepairResult r;

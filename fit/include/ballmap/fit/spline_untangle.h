@@ -106,6 +106,16 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
                                      int node_intervals = 0, long work_limit = kUntangleWork,
                                      const std::vector<PatchPoint>& extra_points = {});
 
+// The elements holding a point of spline_quality's check grids (its default Gauss points and det J
+// nodes) where det J_fit <= 0 and det J_ball > 0: marked[p][i + n_u (j + n_v k)] = 1 for element
+// (i, j, k) of patch p, as ElementFactors; how many such points (folded) of how many (points). fit
+// and ball as untangle_spline takes them; throws what it throws on mismatched multipatches.
+struct FoldedElements {
+  std::vector<std::vector<char>> marked;
+  long folded = 0, points = 0;
+};
+FoldedElements folded_elements(const Multipatch& fit, const Multipatch& ball);
+
 // Folds between the check points: while det J > 0 at every check point of spline_quality but its
 // certificate proves elements negative, their points with det J <= 0 (negative_points, gathered
 // over the rounds) join untangle_spline's node grid and it runs again (work_limit per round), at
