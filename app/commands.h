@@ -73,6 +73,7 @@ struct FitCommand {
   // The library's defaults (SplineFitOptions).
   int degree = SplineFitOptions{}.fit.degree, elements = SplineFitOptions{}.fit.elements;
   double smoothing = SplineFitOptions{}.fit.smoothing;
+  int local_smoothing = SplineFitOptions{}.local_smoothing.rounds;  // rounds of local smoothing where the fit folds
   // Seven-patch layout: refine the knot lines under boundary elements farther than this (over the
   // diagonal) from the input surface, at most refine_rounds times (0: uniform knots).
   double refine_above = SplineFitOptions{}.refinement.above;

@@ -163,6 +163,7 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
   options.fit.degree = cmd.degree;
   options.fit.elements = cmd.elements;
   options.fit.smoothing = cmd.smoothing;
+  options.local_smoothing.rounds = cmd.local_smoothing;
   options.refinement.above = cmd.refine_above;
   options.refinement.rounds = cmd.refine_rounds;
   options.refinement.iga_levels = cmd.iga_levels;
@@ -244,6 +245,7 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
                       {"patches", spline.patches.size()},
                       {"smoothing", r.smoothing},
                       {"smoothing_tried", r.smoothing_tried},
+                      {"local_smoothing_rounds", r.local_smoothing_rounds},
                       {"control_points", r.stats.control_points},
                       {"samples", r.stats.samples},
                       {"samples_outside_ball_mesh", r.stats.outside},

@@ -107,6 +107,10 @@ int main(int argc, char** argv) {
     cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--local-smoothing", fit.local_smoothing,
+                    "at most this many rounds raising the curvature penalty where the least-squares fit folds (0: none)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 12));
     cmd->add_option("--refine-above", fit.refine_above,
                     "seven patches: halve the knot spans under boundary elements farther than this fraction of the "
                     "diagonal from the surface (0: uniform knots)")

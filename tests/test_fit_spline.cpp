@@ -3,6 +3,8 @@
 // given knot lines are kept, refinement refines and logs it, and bad options are refused.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -76,6 +78,7 @@ TEST(FitSpline, ErrorDrivenKnotLinesRefineWhereTheBoundaryIsFar) {
   SplineFitOptions o = small_fit();
   o.refinement.above = 1e-4;  // below the mesh's sphere-polyhedron gap: every round refines
   o.refinement.rounds = 1;
+  o.refinement.min_gain = 0;  // kept whatever it gains
   o.surface_above = 0;
   std::vector<std::string> lines;
   const SplineFitResult r = fit_spline(ball, ellipsoid(ball), o, [&](const std::string& s) { lines.push_back(s); });
@@ -86,6 +89,56 @@ TEST(FitSpline, ErrorDrivenKnotLinesRefineWhereTheBoundaryIsFar) {
   ASSERT_FALSE(lines.empty());
   EXPECT_EQ(lines[0].rfind("refinement 1:", 0), 0u) << lines[0];
   EXPECT_TRUE(r.valid);
+}
+
+TEST(FitSpline, ARefinementThatDoesNotLowerTheErrorIsDropped) {
+  // The affine map is in the spline space: what is left at the boundary is the gap between the
+  // mesh's polyhedron and the sphere, which finer knot lines do not close.
+  const TetMesh ball = ballmap::testing::radial_ball(8);
+  SplineFitOptions o = small_fit();
+  o.refinement.above = 1e-4;
+  o.surface_above = 0;
+  std::vector<std::string> lines;
+  const SplineFitResult r = fit_spline(ball, ellipsoid(ball), o, [&](const std::string& s) { lines.push_back(s); });
+  EXPECT_TRUE(r.refinement_max_errors.empty());
+  EXPECT_EQ(r.knots.axes, CubedSphereKnots::uniform(4).axes);
+  EXPECT_EQ(number_dofs(r.spline).count, number_dofs(cubed_sphere_ball(3, 4)).count);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_EQ(lines[0].rfind("refinement 1:", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[1].rfind("refinement 1 dropped:", 0), 0u) << lines[1];
+  EXPECT_TRUE(r.valid);
+}
+
+TEST(FitSpline, LocalSmoothingRemovesFoldsOfANoisyMapBeforeTheUntangling) {
+  // Noise on the interior vertices folds the least-squares fit of the ellipsoid's inverse map
+  // where it is strong; raising the penalty there leaves no folds for the untangling.
+  const TetMesh ball = ballmap::testing::radial_ball(8);
+  RowMatrixX3d source = ellipsoid(ball);
+  const double r0 = 0.3;  // the noise is strong inside this radius around a point off the centre
+  const Eigen::RowVector3d centre(0.3, 0.2, -0.1);
+  for (int v = 0; v < ball.V.rows(); ++v)
+    if ((ball.V.row(v) - centre).norm() < r0) source.row(v) += 0.08 * Eigen::RowVector3d(std::sin(7.0 * v), std::cos(11.0 * v), std::sin(13.0 * v));
+  SplineFitOptions o = small_fit();
+  o.fit.elements = 6;
+  o.fit.smoothing = 1e-9;
+  o.refinement.above = 0;
+  o.surface_above = 0;
+  o.improve_below = o.improve_scaled_below = 0;
+  // By default a fold region of this size (under 1e-3 of the check points) is left to the untangling.
+  std::vector<std::string> plain_lines;
+  const SplineFitResult plain = fit_spline(ball, source, o, [&](const std::string& s) { plain_lines.push_back(s); });
+  for (const std::string& line : plain_lines) EXPECT_EQ(line.find("local smoothing"), std::string::npos) << line;
+  o.local_smoothing.above = 0;
+  std::vector<std::string> lines;
+  const SplineFitResult smoothed = fit_spline(ball, source, o, [&](const std::string& s) { lines.push_back(s); });
+  ASSERT_TRUE(plain.untangle.has_value());
+  ASSERT_GT(plain.untangle_points_before, 0);
+  std::printf("folded check points before the untangling: %ld without local smoothing, %ld with it\n",
+              plain.untangle_points_before, smoothed.untangle_points_before);
+  EXPECT_FALSE(smoothed.untangle.has_value());
+  EXPECT_TRUE(smoothed.valid);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines[0].rfind("local smoothing 1:", 0), 0u) << lines[0];
 }
 
 TEST(FitSpline, RejectsKnotLinesOnOnePatchAndNoAttempts) {

@@ -47,14 +47,24 @@ std::optional<LastFit> refine_knot_lines(const TetMesh& ball, const RowMatrixX3d
   const SplineFitOptions::Refinement& r = options.refinement;
   std::optional<LastFit> last;
   const int budget = r.budget_factor * number_dofs(layout).count;
-  for (int round = 0; round < r.rounds; ++round) {
+  // The round before: its layout, knots and fit, kept while the next round is judged.
+  std::optional<std::pair<Multipatch, CubedSphereKnots>> coarser;
+  std::optional<LastFit> coarser_fit;
+  for (int round = 0; round <= r.rounds; ++round) {
     FitStats s;
     Multipatch m = fit_inverse_map(ball, source, layout, options.fit, &s);
     const std::vector<BoundaryElementError> errors = boundary_element_errors(m, source, surface);
     last = LastFit{std::move(m), s};
     double worst = 0;
     for (const BoundaryElementError& e : errors) worst = std::max(worst, e.max);
-    if (worst <= r.above * diagonal) break;
+    if (coarser && r.min_gain > 0 && worst > (1 - r.min_gain) * refined_max.back() * diagonal) {
+      say(log, "refinement ", round, " dropped: boundary max error ", refined_max.back(), " -> ", worst / diagonal,
+          " of the diagonal");
+      layout = std::move(coarser->first), knots = coarser->second, last = std::move(coarser_fit);
+      refined_max.pop_back();
+      break;
+    }
+    if (worst <= r.above * diagonal || round == r.rounds) break;
     // Only the worst elements: the knot lines run through the whole ball, so each costs ~(n+p)²
     // control points per patch it crosses.
     const CubedSphereKnots next = refine_far_boundary_elements(knots, errors, std::max(r.above * diagonal, r.mark_fraction * worst));
@@ -65,10 +75,55 @@ std::optional<LastFit> refine_knot_lines(const TetMesh& ball, const RowMatrixX3d
     say(log, "refinement ", round + 1, ": boundary max error ", worst / diagonal, " of the diagonal; knot spans per axis ",
         next.axes[0].size() - 1, " ", next.axes[1].size() - 1, " ", next.axes[2].size() - 1, ", ", number_dofs(finer).count,
         " control points");
+    coarser.emplace(std::move(layout), knots), coarser_fit = std::move(last);
     knots = next, layout = std::move(finer);
     last.reset();
   }
   return last;
+}
+
+// Local smoothing (SplineFitOptions::LocalSmoothing) of the least-squares fit m on `layout` with
+// the fit options `fit`: m and s in and out; returns the rounds that were kept.
+int smooth_folds(const TetMesh& ball, const RowMatrixX3d& source, const Multipatch& layout, const FitOptions& fit,
+                 const SplineFitOptions::LocalSmoothing& o, Multipatch& m, FitStats& s,
+                 const std::function<void(const std::string&)>& log) {
+  if (o.rounds <= 0) return 0;
+  FoldedElements folds = folded_elements(m, layout);
+  if (folds.folded <= o.above * folds.points) return 0;
+  ElementFactors factors(layout.patches.size());
+  for (size_t p = 0; p < layout.patches.size(); ++p) factors[p].assign(folds.marked[p].size(), 1.0);
+  int kept = 0;
+  for (int round = 0; round < o.rounds && folds.folded > 0; ++round) {
+    ElementFactors next = factors;
+    for (size_t p = 0; p < layout.patches.size(); ++p) {
+      std::array<int, 3> n{};
+      for (int d = 0; d < 3; ++d) n[d] = static_cast<int>(layout.patches[p].bases[d].breakpoints().size()) - 1;
+      std::vector<double>& f = next[p];
+      for (size_t e = 0; e < f.size(); ++e)
+        if (folds.marked[p][e]) f[e] *= o.factor;
+      // Graded: sweeps until no element is below its largest neighbour's factor over `grade`.
+      for (bool changed = true; changed;) {
+        changed = false;
+        for (int k = 0; k < n[2]; ++k)
+          for (int j = 0; j < n[1]; ++j)
+            for (int i = 0; i < n[0]; ++i) {
+              double& fe = f[i + n[0] * (j + n[1] * k)];
+              for (int c = std::max(k - 1, 0); c <= std::min(k + 1, n[2] - 1); ++c)
+                for (int b = std::max(j - 1, 0); b <= std::min(j + 1, n[1] - 1); ++b)
+                  for (int a = std::max(i - 1, 0); a <= std::min(i + 1, n[0] - 1); ++a)
+                    if (const double g = f[a + n[0] * (b + n[1] * c)] / o.grade; g > fe) fe = g, changed = true;
+            }
+      }
+    }
+    FitStats next_stats;
+    Multipatch smoother = fit_inverse_map(ball, source, layout, fit, &next_stats, next);
+    FoldedElements next_folds = folded_elements(smoother, layout);
+    say(log, "local smoothing ", round + 1, ": det J <= 0 at ", folds.folded, " -> ", next_folds.folded, " points");
+    if (next_folds.folded >= folds.folded) break;
+    m = std::move(smoother), s = next_stats, folds = std::move(next_folds), factors = std::move(next);
+    ++kept;
+  }
+  return kept;
 }
 
 // One attempt's outcome: the fit after untangling and certificate repair, and its folds.
@@ -166,12 +221,18 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
         result.phase_seconds.least_squares += since(t);
       }
       result.smoothing_tried.push_back(fit.smoothing);
+      int smoothed = 0;
+      {
+        const auto t = std::chrono::steady_clock::now();
+        smoothed = smooth_folds(ball, source, layout, fit, options.local_smoothing, m, s, log);
+        result.phase_seconds.least_squares += since(t);
+      }
       const auto t = std::chrono::steady_clock::now();
       Attempt a = run_attempt(std::move(m), s, layout, volume, fit.smoothing, diagonal, log);
       result.phase_seconds.untangling += since(t);
       const long after = a.quality.folds();
       if (!kept || after < folds) {
-        kept = std::move(a), folds = after, result.smoothing = fit.smoothing;
+        kept = std::move(a), folds = after, result.smoothing = fit.smoothing, result.local_smoothing_rounds = smoothed;
         kept_knots = knots, result.refinement_dropped = pass == 1;
       }
       if (after == 0 || fit.smoothing == 0) break;

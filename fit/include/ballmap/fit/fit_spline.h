@@ -31,15 +31,31 @@ struct SplineFitOptions {
   // farther than `above` from the input surface, the spans under the elements within
   // mark_fraction of the largest error are halved (refine_far_boundary_elements), at most `rounds`
   // times, while the layout stays within budget_factor times the uniform layout's control points
-  // and, when iga_levels > 0, within max_iga_functions functions on iga-check's finest level.
+  // and, when iga_levels > 0, within max_iga_functions functions on iga-check's finest level. A
+  // round that does not lower the largest error by at least min_gain (a fraction of it) is dropped
+  // and ends the refinement: the error there is not one that finer knot lines resolve (0: every
+  // round is kept).
   struct Refinement {
     double above = 0.015;  // 0: keep the uniform knots
     int rounds = 6;
+    double min_gain = 0.1;
     double mark_fraction = 0.8;
     int budget_factor = 4;
     int iga_levels = 0;
     double max_iga_functions = 2e6;
   } refinement;
+  // Local smoothing: where the least-squares fit folds (det J <= 0) at more than `above` of the
+  // check points of spline_quality (a folded region, not isolated folds), the penalty on the
+  // elements with such points is raised `factor` times, graded so that neighbouring elements of a
+  // patch (26-neighbourhood) differ at most `grade` times, and the fit redone, at most `rounds`
+  // times and while the folds become fewer; the untangling takes the rest. Each round moves the
+  // boundary there off the input surface, which the surface pass brings back. 0 rounds: none.
+  struct LocalSmoothing {
+    double above = 1e-3;
+    int rounds = 6;
+    double factor = 10;
+    double grade = 2;
+  } local_smoothing;
   // Attempts: where folds survive the untangling, the fit is redone with a √10× stronger penalty,
   // at most `count` attempts in all (λ up to 100× at 5); the attempt with the fewest folds is kept.
   // If folds survive every attempt on refined knot lines, the uniform layout is tried the same way.
@@ -65,6 +81,7 @@ struct SplineFitResult {
   bool refinement_dropped = false;  // the uniform layout was kept after refining
   double smoothing = 0;             // λ of the kept attempt
   std::vector<double> smoothing_tried;
+  int local_smoothing_rounds = 0;   // rounds of local smoothing kept on the kept attempt
   FitStats stats;                   // of the kept attempt's least squares
   SplineQuality quality;            // of the final spline
   // Untangling of the kept attempt (if it had folds): the result and the folded check points before.
