@@ -40,12 +40,12 @@ bench: build
 	@$(MAKE) --no-print-directory bench-xl
 
 # The stress shapes with thin parts at S and L sizes and the tet meshes of STRESS_MODELS (a glob), each
-# mapped with every sphere method in STRESS_METHODS, side by side.
+# mapped with every sphere method in STRESS_METHODS, side by side; STRESS_FIT=1 also fits a spline to each.
 STRESS_METHODS ?= progressive,conformal
 STRESS_MODELS ?= ../shared/data/tets/*_L.mesh
 bench-stress: build
 	@/usr/bin/python3 bench/stress_bench.py $(BUILD)/app/ballmap out/bench --methods $(STRESS_METHODS) \
-		--models '$(STRESS_MODELS)'
+		--models '$(STRESS_MODELS)' $(if $(STRESS_FIT),--fit)
 
 # The shared bunny at ~1M tets (TetGen, ../shared/data/make_xl.sh), mapped with the defaults: time, peak
 # memory and the verdict into out/bench/xl.md.

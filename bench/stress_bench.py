@@ -34,6 +34,9 @@ ap.add_argument("--methods", default="conformal", help="comma-separated --sphere
 ap.add_argument("--sizes", default="S,L", help="S (default sizes, 1k–5k vertices), L (~20k vertices) or both")
 ap.add_argument("--shapes", default=",".join(SHAPES), help="comma-separated stress shapes")
 ap.add_argument("--timeout", type=float, default=900, help="seconds per ballmap map run")
+ap.add_argument("--fit", action="store_true", help="also fit a spline (`ballmap fit`, defaults) to each map of the "
+                "first method: time, validity, boundary error and scaled Jacobian")
+ap.add_argument("--fit-timeout", type=float, default=1800, help="seconds per ballmap fit run")
 ap.add_argument("--models", default="", help="also map these tet meshes as they are (a glob, e.g. "
                 "../shared/data/tets/*_L.mesh): the methods side by side on real models")
 args = ap.parse_args()
@@ -120,6 +123,16 @@ with open(os.path.join(args.out, "stress.jsonl"), "w") as lines:
                 r["tets"] = r["tets"] or get(r, "input", "tets")
             else:
                 r["log_tail"] = open(os.path.join(work, run_tag + ".log")).read().strip()[-300:]
+            if args.fit and method == methods[0] and code == 0:
+                fit_report = os.path.join(work, run_tag + "-fit.json")
+                if os.path.exists(fit_report):
+                    os.remove(fit_report)
+                r["fit_status"], r["fit_exit_code"], r["fit_wall_seconds"] = run(
+                    [args.exe, "fit", os.path.join(work, run_tag + ".vtu"), "-o", os.path.join(work, run_tag + ".xml"),
+                     "--report", fit_report], os.path.join(work, run_tag + "-fit.log"), args.fit_timeout)
+                if os.path.exists(fit_report):
+                    r["fit_report"] = json.load(open(fit_report)).get("fit")
+                print("%s %s fit: %s, %.1f s" % (tag, method, r["fit_status"], r["fit_wall_seconds"]))
             lines.write(json.dumps(r) + "\n")
             lines.flush()
             rows.append(r)
@@ -202,6 +215,22 @@ if len(methods) > 1:
                     fmt(get(r, "map", "p95_abs_log_volume_ratio"), "%.3f"), fmt(angle_std(r), "%.3f"),
                     r["wall_seconds"]))
             md.append("| %s | %s | %s | %s |" % (shape, size_name, aspect, " | ".join(cells)))
+    md.append("")
+if args.fit:
+    md += ["### Spline fit (`ballmap fit`, defaults) of the --sphere-method %s maps" % methods[0], "",
+           "| shape | size | exit status | fit s (wall) | control points | local smoothing rounds | folds untangled "
+           "| det J > 0 proved | boundary rms | boundary max | min scaled J | p1 scaled J |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if "fit_status" not in r:
+            continue
+        f = r.get("fit_report") or {}
+        md.append("| %s | %s | %s | %.1f | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["shape"], r["size_name"], r["fit_status"], r["fit_wall_seconds"], fmt(f.get("control_points"), "%d"),
+            fmt(f.get("local_smoothing_rounds"), "%d"), fmt((f.get("untangle") or {}).get("nonpositive_before"), "%d"),
+            fmt(f.get("converged"), "%s"), fmt(f.get("boundary_rms_error_rel"), "%.2e"),
+            fmt(f.get("boundary_max_error_rel"), "%.2e"), fmt(f.get("min_scaled_jacobian"), "%.3f"),
+            fmt(f.get("p1_scaled_jacobian"), "%.3f")))
     md.append("")
 table = os.path.join(args.out, "stress.md")
 open(table, "w").write("\n".join(md))
