@@ -51,15 +51,14 @@ Gram1D gram_matrices(const BSplineBasis& basis, int q, double span_length) {
           g.M(r, c) += w(s) * D(0, i) * D(0, j);
           g.G(r, c) += w(s) * D(1, i) * D(1, j);
           g.K(r, c) += w(s) * D(2, i) * D(2, j);
+          g.Ms(r, c) += scale * w(s) * D(0, i) * D(0, j);
+          g.Gs(r, c) += scale * w(s) * D(1, i) * D(1, j);
+          g.Ks(r, c) += scale * w(s) * D(2, i) * D(2, j);
           g.element_Ms.back()(i, j) += scale * w(s) * D(0, i) * D(0, j);
           g.element_Gs.back()(i, j) += scale * w(s) * D(1, i) * D(1, j);
           g.element_Ks.back()(i, j) += scale * w(s) * D(2, i) * D(2, j);
         }
     }
-    const int f = g.first.back();
-    g.Ms.block(f, f, p + 1, p + 1) += g.element_Ms.back();
-    g.Gs.block(f, f, p + 1, p + 1) += g.element_Gs.back();
-    g.Ks.block(f, f, p + 1, p + 1) += g.element_Ks.back();
   }
   return g;
 }
