@@ -83,13 +83,14 @@ std::optional<LastFit> refine_knot_lines(const TetMesh& ball, const RowMatrixX3d
 }
 
 // Local smoothing (SplineFitOptions::LocalSmoothing) of the least-squares fit m on `layout` with
-// the fit options `fit`: m and s in and out; returns the rounds that were kept.
+// the fit options `fit`, quality its spline_quality: m, s and quality in and out; returns the
+// rounds that were kept.
 int smooth_folds(const TetMesh& ball, const RowMatrixX3d& source, const Multipatch& layout, const FitOptions& fit,
-                 const SplineFitOptions::LocalSmoothing& o, Multipatch& m, FitStats& s,
-                 const std::function<void(const std::string&)>& log) {
-  if (o.rounds <= 0) return 0;
+                 const SplineFitOptions::LocalSmoothing& o, double volume, Multipatch& m, FitStats& s,
+                 SplineQuality& quality, const std::function<void(const std::string&)>& log) {
+  const long folded = quality.gauss.nonpositive + quality.nodes.nonpositive;
+  if (o.rounds <= 0 || folded <= o.above * (quality.gauss.points + quality.nodes.points)) return 0;
   FoldedElements folds = folded_elements(m, layout);
-  if (folds.folded <= o.above * folds.points) return 0;
   ElementFactors factors(layout.patches.size());
   for (size_t p = 0; p < layout.patches.size(); ++p) factors[p].assign(folds.marked[p].size(), 1.0);
   int kept = 0;
@@ -123,6 +124,7 @@ int smooth_folds(const TetMesh& ball, const RowMatrixX3d& source, const Multipat
     m = std::move(smoother), s = next_stats, folds = std::move(next_folds), factors = std::move(next);
     ++kept;
   }
+  if (kept > 0) quality = spline_quality(m, layout, volume);
   return kept;
 }
 
@@ -136,10 +138,10 @@ struct Attempt {
   std::optional<CertificateRepairResult> certificate_repair;
 };
 
-Attempt run_attempt(Multipatch m, const FitStats& s, const Multipatch& layout, double volume, double smoothing, double diagonal,
-                    const std::function<void(const std::string&)>& log) {
-  Attempt a{std::move(m), s, {}, {}, 0, 0, {}};
-  a.quality = spline_quality(a.spline, layout, volume);
+// The attempt on the least-squares fit m with its spline_quality: untangling and certificate repair.
+Attempt run_attempt(Multipatch m, const FitStats& s, SplineQuality quality, const Multipatch& layout, double volume,
+                    double smoothing, double diagonal, const std::function<void(const std::string&)>& log) {
+  Attempt a{std::move(m), s, std::move(quality), {}, 0, 0, {}};
   const long fitted = a.quality.gauss.nonpositive + a.quality.nodes.nonpositive;
   if (fitted > 0) {
     say(log, "det J <= 0 at ", fitted, " points with smoothing ", smoothing);
@@ -221,14 +223,14 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
         result.phase_seconds.least_squares += since(t);
       }
       result.smoothing_tried.push_back(fit.smoothing);
-      int smoothed = 0;
-      {
-        const auto t = std::chrono::steady_clock::now();
-        smoothed = smooth_folds(ball, source, layout, fit, options.local_smoothing, m, s, log);
-        result.phase_seconds.least_squares += since(t);
-      }
-      const auto t = std::chrono::steady_clock::now();
-      Attempt a = run_attempt(std::move(m), s, layout, volume, fit.smoothing, diagonal, log);
+      auto t = std::chrono::steady_clock::now();
+      SplineQuality quality = spline_quality(m, layout, volume);
+      result.phase_seconds.untangling += since(t);
+      t = std::chrono::steady_clock::now();
+      const int smoothed = smooth_folds(ball, source, layout, fit, options.local_smoothing, volume, m, s, quality, log);
+      result.phase_seconds.least_squares += since(t);
+      t = std::chrono::steady_clock::now();
+      Attempt a = run_attempt(std::move(m), s, std::move(quality), layout, volume, fit.smoothing, diagonal, log);
       result.phase_seconds.untangling += since(t);
       const long after = a.quality.folds();
       if (!kept || after < folds) {
