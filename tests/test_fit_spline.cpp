@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // fit_spline, the whole fit as one call: an affine image of the ball is fitted valid and close,
-// given knot lines are kept, refinement refines and logs it, and bad options are refused.
+// given knot lines are kept, refinement refines, logs it and drops a round that does not pay, local
+// smoothing takes the folds of a noisy map, and bad options are refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -141,7 +142,7 @@ TEST(FitSpline, LocalSmoothingRemovesFoldsOfANoisyMapBeforeTheUntangling) {
   EXPECT_EQ(lines[0].rfind("local smoothing 1:", 0), 0u) << lines[0];
 }
 
-TEST(FitSpline, RejectsKnotLinesOnOnePatchAndNoAttempts) {
+TEST(FitSpline, RejectsKnotLinesOnOnePatchNoAttemptsAndUngradedSmoothing) {
   const TetMesh ball = ballmap::testing::radial_ball(4);
   SplineFitOptions o = small_fit();
   o.fit.layout = BallLayout::single;
@@ -150,4 +151,10 @@ TEST(FitSpline, RejectsKnotLinesOnOnePatchAndNoAttempts) {
   SplineFitOptions none = small_fit();
   none.attempts = 0;
   EXPECT_THROW(fit_spline(ball, ball.V, none), std::invalid_argument);
+  SplineFitOptions ungraded = small_fit();
+  ungraded.local_smoothing.grade = 0.5;  // each element would raise itself without end
+  EXPECT_THROW(fit_spline(ball, ball.V, ungraded), std::invalid_argument);
+  SplineFitOptions lowering = small_fit();
+  lowering.local_smoothing.factor = 0.1;
+  EXPECT_THROW(fit_spline(ball, ball.V, lowering), std::invalid_argument);
 }

@@ -178,6 +178,8 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
                            const std::function<void(const std::string&)>& log) {
   const auto start = std::chrono::steady_clock::now();
   if (options.attempts < 1) throw std::invalid_argument("fit_spline: attempts must be >= 1");
+  if (!(options.local_smoothing.factor >= 1) || !(options.local_smoothing.grade >= 1))
+    throw std::invalid_argument("fit_spline: local smoothing factor and grade must be >= 1");
   SplineFitResult result;
   const double volume = total_volume(TetMesh{source, ball.T});
   const RowMatrixX3i surface = boundary_faces(ball.T);

@@ -105,8 +105,9 @@ struct SplineFitResult {
 // Fits the inverse of a ball map. ball: the ball mesh (#V by 3 points in the unit ball, its
 // boundary on the sphere, tets #T by 4); source: #V by 3 positions of its vertices in the solid.
 // log (optional) receives one line per step, without a trailing newline.
-// Throws std::invalid_argument on attempts < 1, on knot_lines with another layout than seven
-// patches or that cubed_sphere_ball rejects, and what fit_inverse_map throws.
+// Throws std::invalid_argument on attempts < 1, on a local smoothing factor or grade < 1, on
+// knot_lines with another layout than seven patches or that cubed_sphere_ball rejects, and what
+// fit_inverse_map throws.
 SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, const SplineFitOptions& options = {},
                            const std::function<void(const std::string&)>& log = {});
 
