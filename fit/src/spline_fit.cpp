@@ -63,6 +63,12 @@ Gram1D gram_matrices(const BSplineBasis& basis, int q, double span_length) {
   return g;
 }
 
+// The entry of ∫|D²x|² for one pair of tensor-product functions from the 1D Gram entries of
+// their directions: values (M), first (G) and second (K) derivatives.
+double curvature_entry(double Mu, double Mv, double Mw, double Gu, double Gv, double Gw, double Ku, double Kv, double Kw) {
+  return Ku * Mv * Mw + Mu * Kv * Mw + Mu * Mv * Kw + 2 * (Gu * Gv * Mw + Gu * Mv * Gw + Mu * Gv * Gw);
+}
+
 }  // namespace
 
 Eigen::Vector3d ball_layout_map(BallLayout layout, int patch, const Eigen::Vector3d& uvw) {
@@ -129,8 +135,8 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
               for (int i1 = std::max(0, i0 - p[0]); i1 <= std::min(V.count(0) - 1, i0 + p[0]); ++i1) {
                 const double Mu = g[0].Ms(i0, i1), Mv = g[1].Ms(j0, j1), Mw = g[2].Ms(k0, k1);
                 const double Gu = g[0].Gs(i0, i1), Gv = g[1].Gs(j0, j1), Gw = g[2].Gs(k0, k1);
-                const double hessian = g[0].Ks(i0, i1) * Mv * Mw + Mu * g[1].Ks(j0, j1) * Mw + Mu * Mv * g[2].Ks(k0, k1) +
-                                       2 * (Gu * Gv * Mw + Gu * Mv * Gw + Mu * Gv * Gw);
+                const double hessian =
+                    curvature_entry(Mu, Mv, Mw, Gu, Gv, Gw, g[0].Ks(i0, i1), g[1].Ks(j0, j1), g[2].Ks(k0, k1));
                 const double data = g[0].M(i0, i1) * g[1].M(j0, j1) * g[2].M(k0, k1);
                 const int row = numbering[k][V.index(i0, j0, k0)], col = numbering[k][V.index(i1, j1, k1)];
                 if (row >= col) triplets.emplace_back(row, col, data + smoothing * hessian);
@@ -162,11 +168,9 @@ Multipatch fit_least_squares(const Multipatch& net, int q, const RowMatrixX3d& Y
                     for (int a1 = 0; a1 <= p[0]; ++a1) {
                       const int col = numbering[k][V.index(g[0].first[ei] + a1, g[1].first[ej] + b1, g[2].first[ek] + c1)];
                       if (row < col) continue;
-                      const double hessian = Ku(a0, a1) * Mv(b0, b1) * Mw(c0, c1) + Mu(a0, a1) * Kv(b0, b1) * Mw(c0, c1) +
-                                             Mu(a0, a1) * Mv(b0, b1) * Kw(c0, c1) +
-                                             2 * (Gu(a0, a1) * Gv(b0, b1) * Mw(c0, c1) + Gu(a0, a1) * Mv(b0, b1) * Gw(c0, c1) +
-                                                  Mu(a0, a1) * Gv(b0, b1) * Gw(c0, c1));
-                      triplets.emplace_back(row, col, extra * hessian);
+                      triplets.emplace_back(row, col,
+                                            extra * curvature_entry(Mu(a0, a1), Mv(b0, b1), Mw(c0, c1), Gu(a0, a1), Gv(b0, b1),
+                                                                    Gw(c0, c1), Ku(a0, a1), Kv(b0, b1), Kw(c0, c1)));
                     }
               }
         }
@@ -238,8 +242,7 @@ Multipatch fit_inverse_map(const TetMesh& ball, const RowMatrixX3d& source, cons
   RowMatrixX3d X(patch.size(), 3);
   for (int s = 0; s < patch.size(); ++s) X.row(s) = ball_layout_map(options.layout, patch(s), uvw.row(s).transpose());
   long in_gap = 0;
-  const BallLocator locator(ball);
-  const RowMatrixX3d Y = inverse_map_at(locator, source, X, &in_gap);
+  const RowMatrixX3d Y = inverse_map_at(ball, source, X, &in_gap);
   Eigen::VectorXd residuals;
   Multipatch fit = fit_least_squares(net, q, Y, options.smoothing, &residuals,
                                      options.smoothing_span > 0 ? options.smoothing_span : 1.0 / options.elements, element_smoothing);
