@@ -202,9 +202,7 @@ FoldedElements folded_elements(const Multipatch& fit, const Multipatch& ball) {
   long gauss_bad = 0, node_bad = 0;
   double gauss_min = 0, node_min = 0;
   measure_all(s, fit, det, gauss_bad, gauss_min, node_bad, node_min);
-  FoldedElements f{low_elements(s, det, 0), gauss_bad + node_bad, 0};
-  for (const PatchPoints& P : s.points) f.points += static_cast<long>(P.checks[0].ball_det.size() + P.checks[1].ball_det.size());
-  return f;
+  return {low_elements(s, det, 0), gauss_bad + node_bad};
 }
 
 CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch& ball, double reference_volume,

@@ -108,11 +108,11 @@ SplineUntangleResult untangle_spline(Multipatch& fit, const Multipatch& ball, in
 
 // The elements holding a point of spline_quality's check grids (its default Gauss points and det J
 // nodes) where det J_fit <= 0 and det J_ball > 0: marked[p][i + n_u (j + n_v k)] = 1 for element
-// (i, j, k) of patch p, as ElementFactors; how many such points (folded) of how many (points). fit
-// and ball as untangle_spline takes them; throws what it throws on mismatched multipatches.
+// (i, j, k) of patch p, as ElementFactors; and how many such points (folded). fit and ball as
+// untangle_spline takes them; throws what it throws on mismatched multipatches.
 struct FoldedElements {
   std::vector<std::vector<char>> marked;
-  long folded = 0, points = 0;
+  long folded = 0;
 };
 FoldedElements folded_elements(const Multipatch& fit, const Multipatch& ball);
 
