@@ -81,14 +81,17 @@ struct FitCommand {
   // Pull the valid fit's boundary onto the input surface where it is farther than this (over the
   // diagonal) from it (fit_boundary_to_surface; 0: off).
   double surface_above = SplineFitOptions{}.surface_above;
+  // Fail (not converged) where the boundary stays farther than this (over the diagonal) from the
+  // input surface (0: not judged).
+  double max_boundary_error = SplineFitOptions{}.max_boundary_error;
   std::string knot_lines;  // a fit report whose fit.knot_lines to use instead (no refinement)
   int iga_levels = 0;  // > 0: also run iga-check with this many levels and add it to the report
   // Write the spline files even when det J > 0 is not proved on every element (no iga-check then).
   bool keep_unconverged = false;
 };
 // Returns kExitNotConverged, after writing the report (if asked) but no spline file unless
-// keep_unconverged, when the fit is left with det J <= 0 at a check point or det J > 0 is not
-// proved on every element.
+// keep_unconverged, when the fit is left with det J <= 0 at a check point, det J > 0 is not
+// proved on every element, or its boundary is farther than max_boundary_error from the surface.
 int run_fit(const FitCommand& cmd);
 
 // `ballmap iga-check SPLINE.xml`: the manufactured Poisson problem under h-refinement.

@@ -169,6 +169,7 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
   options.refinement.iga_levels = cmd.iga_levels;
   options.refinement.max_iga_functions = kMaxIgaFunctions;
   options.surface_above = cmd.surface_above;
+  options.max_boundary_error = cmd.max_boundary_error;
   // The sizes iga-check will solve, before any work or output.
   if (cmd.iga_levels > 0) check_iga_size(ball_layout(options.fit.layout, cmd.degree, cmd.elements), cmd.iga_levels);
   if (!cmd.knot_lines.empty()) {
@@ -309,11 +310,21 @@ FitOutcome fit_and_export(const FitCommand& cmd) {
   std::cerr << "[fit         ] det J certificate: positive proved on " << q.certificate.certified << " of "
             << q.certificate.elements << " elements (" << q.certificate.negative << " negative, " << q.certificate.uncertain
             << " uncertain), det J >= " << q.certificate.lower_bound << "\n";
-  // A valid IGA geometry: det J > 0 at every check point and proved on every element.
+  // Converged: a valid IGA geometry (det J > 0 at every check point and proved on every element)
+  // whose boundary is within --max-boundary-error of the input surface.
   FitOutcome outcome;
-  outcome.converged = j["nonpositive_jacobian_points"].get<long>() == 0 && q.certificate.positive();
+  outcome.converged = r.valid && r.boundary_within;
   j["converged"] = outcome.converged;
-  if (!outcome.converged) {
+  j["max_boundary_error_rel"] = cmd.max_boundary_error;
+  j["boundary_within"] = r.boundary_within;
+  if (r.valid && !r.boundary_within) {
+    std::ostringstream s;
+    s << "the spline's boundary is up to " << e.max_rel << " of the diagonal from the input surface (limit "
+      << cmd.max_boundary_error << ", --max-boundary-error) at the spline point (" << e.max_point.x() << ", "
+      << e.max_point.y() << ", " << e.max_point.z() << "); det J > 0 is proved on every element";
+    j["not_converged"] = s.str();
+    outcome.reason = cmd.in + ": " + s.str();
+  } else if (!outcome.converged) {
     std::ostringstream s;
     s << "the fit left det J <= 0 at " << j["nonpositive_jacobian_points"].get<long>() << " of "
       << j["jacobian_points"].get<long>() << " check points, det J > 0 proved on " << q.certificate.certified << " of "

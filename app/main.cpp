@@ -121,6 +121,11 @@ int main(int argc, char** argv) {
                     "the diagonal, keeping det J > 0 (0: off)")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--max-boundary-error", fit.max_boundary_error,
+                    "did not converge (exit 3) where the spline's boundary stays farther than this fraction of the "
+                    "diagonal from the input surface (0: not judged)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--refine-rounds", fit.refine_rounds, "at most this many refinement rounds")
         ->capture_default_str()
         ->check(CLI::Range(0, 8));

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// fit_spline, the whole fit as one call: an affine image of the ball is fitted valid and close,
-// given knot lines are kept, refinement refines, logs it and drops a round that does not pay, local
-// smoothing takes the folds of a noisy map, and bad options are refused.
+// fit_spline, the whole fit as one call: an affine image of the ball is fitted valid and close, a
+// boundary beyond the limit is judged, given knot lines are kept, refinement refines, logs it and
+// drops a round that does not pay, local smoothing takes the folds of a noisy map, bad options are refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,6 +41,7 @@ TEST(FitSpline, AffineImageOfTheBallIsValidAndClose) {
   std::vector<std::string> lines;
   const SplineFitResult r = fit_spline(ball, source, small_fit(), [&](const std::string& s) { lines.push_back(s); });
   EXPECT_TRUE(r.valid);
+  EXPECT_TRUE(r.boundary_within);
   EXPECT_EQ(r.quality.gauss.nonpositive + r.quality.nodes.nonpositive, 0);
   EXPECT_TRUE(r.quality.certificate.positive());
   EXPECT_EQ(r.spline.patches.size(), 7u);
@@ -56,6 +57,21 @@ TEST(FitSpline, AffineImageOfTheBallIsValidAndClose) {
   EXPECT_EQ(number_dofs(r.layout).count, number_dofs(r.spline).count);
   EXPECT_GT(r.seconds, 0);
   for (const std::string& line : lines) EXPECT_EQ(line.find('\n'), std::string::npos);
+}
+
+TEST(FitSpline, ABoundaryFartherThanTheLimitIsJudgedButTheSplineKept) {
+  const TetMesh ball = ballmap::testing::radial_ball(8);
+  const RowMatrixX3d source = ellipsoid(ball);
+  SplineFitOptions o = small_fit();
+  const SplineFitResult r = fit_spline(ball, source, o);
+  ASSERT_GT(r.boundary.max_rel, 0);  // the sphere-polyhedron gap
+  o.max_boundary_error = 0.5 * r.boundary.max_rel;
+  const SplineFitResult tight = fit_spline(ball, source, o);
+  EXPECT_TRUE(tight.valid);
+  EXPECT_FALSE(tight.boundary_within);
+  EXPECT_EQ(tight.boundary.max_rel, r.boundary.max_rel);  // the verdict, not another fit
+  o.max_boundary_error = 0;
+  EXPECT_TRUE(fit_spline(ball, source, o).boundary_within);
 }
 
 TEST(FitSpline, GivenKnotLinesAreUsedAsTheyAre) {
@@ -140,6 +156,18 @@ TEST(FitSpline, LocalSmoothingRemovesFoldsOfANoisyMapBeforeTheUntangling) {
   EXPECT_TRUE(smoothed.valid);
   ASSERT_FALSE(lines.empty());
   EXPECT_EQ(lines[0].rfind("local smoothing 1:", 0), 0u) << lines[0];
+  // The kept round is the one with the fewest folds ("local smoothing N: det J <= 0 at A -> B points").
+  long fewest = plain.untangle_points_before;
+  int fewest_round = 0, rounds = 0;
+  for (const std::string& line : lines) {
+    int round = 0;
+    long before = 0, after = 0;
+    if (std::sscanf(line.c_str(), "local smoothing %d: det J <= 0 at %ld -> %ld", &round, &before, &after) != 3) continue;
+    EXPECT_EQ(round, ++rounds) << line;
+    if (after < fewest) fewest = after, fewest_round = round;
+  }
+  EXPECT_EQ(fewest, 0);
+  EXPECT_EQ(smoothed.local_smoothing_rounds, fewest_round);
 }
 
 TEST(FitSpline, RejectsKnotLinesOnOnePatchNoAttemptsAndUngradedSmoothing) {

@@ -302,6 +302,7 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
   result.boundary = spline_boundary_error(result.spline, source, surface);
   result.phase_seconds.boundary = since(t);
   result.valid = result.quality.gauss.nonpositive + result.quality.nodes.nonpositive == 0 && result.quality.certificate.positive();
+  result.boundary_within = options.max_boundary_error <= 0 || result.boundary.max_rel <= options.max_boundary_error;
   result.seconds = since(start);
   return result;
 }

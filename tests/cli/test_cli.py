@@ -239,6 +239,18 @@ expect(len(lines.get("axes", [])) == 3 and lines.get("radial") == [0, 0.25, 0.5,
        and isinstance(rounds, list) and all(e > 0.015 for e in rounds),
        "the report gives the knot lines (radial uniform) and the error that triggered each refinement: %s %s"
        % (lines, rounds))
+# A boundary farther from the input surface than --max-boundary-error: did not converge, exit 3,
+# the report says how far, no spline file.
+far_report, far_spline = os.path.join(work, "fit-far.json"), os.path.join(work, "far.xml")
+code, out, err = run("fit", ball, "-o", far_spline, "--elements", "4", "--max-boundary-error", "0.001",
+                     "--report", far_report)
+ffit = json.load(open(far_report)).get("fit", {}) if os.path.exists(far_report) else {}
+lines = not_converged_lines(err)
+expect(code == 3 and not os.path.exists(far_spline) and ffit.get("converged") is False
+       and ffit.get("boundary_within") is False and fit.get("boundary_within") is True
+       and ffit.get("boundary_max_error_rel") == fit.get("boundary_max_error_rel") > 0.001
+       and len(lines) == 1 and "from the input surface (limit 0.001" in lines[0],
+       "fit --max-boundary-error below the boundary's error: exit 3, no spline, the error named: %s" % err.strip()[-300:])
 harmonic_report = os.path.join(work, "fit-harmonic.json")
 code, out, err = run("fit", ball, "-o", os.path.join(work, "harmonic.xml"), "--elements", "4", "--map", "harmonic",
                      "--report", harmonic_report, "--knot-lines", fit_report)

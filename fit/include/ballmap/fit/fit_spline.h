@@ -70,6 +70,9 @@ struct SplineFitOptions {
   // least-squares fit within it, the pass the spots they did not; a smaller value pulls the whole
   // boundary closer, at a cost that grows with the boundary it frees.
   double surface_above = 0.015;
+  // The verdict on boundary fidelity: the final spline's boundary may be at most this far from the
+  // input surface (spline_boundary_error's max); 0: not judged.
+  double max_boundary_error = 0.02;
 };
 
 // What fit_spline did and reached.
@@ -93,6 +96,7 @@ struct SplineFitResult {
   double surface_volume_error_before = 0, surface_min_scaled_before = 0;  // before the surface pass
   BoundaryError boundary;  // of the final spline against the input surface
   bool valid = false;      // det J > 0 at every check point and proved on every element
+  bool boundary_within = false;  // boundary.max_rel <= max_boundary_error (always, where that is 0)
   // Wall seconds per step, over all attempts: the refinement's least-squares fits and boundary
   // errors; the attempts' least-squares fits; their quality checks, untangling and certificate
   // repair; the quality pass; the surface pass; the final boundary error.
