@@ -4,11 +4,15 @@
 // nodes see repaired on both grids, a deep fold repaired locally, a fold of the boundary
 // surface repaired by moving boundary control points near it, the same stopped at a work limit
 // the same way every time, a valid one left untouched;
-// improve_spline raising a nearly collapsed spot and leaving folded and good splines alone.
+// improve_spline raising a nearly collapsed spot and leaving folded and good splines alone; the
+// scaled-Jacobian floor term's value and gradient.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
+
+#include <Eigen/LU>
 
 #include "ballmap/fit/cubed_sphere.h"
 #include "ballmap/fit/jacobian_certificate.h"
@@ -17,6 +21,7 @@
 #include "ballmap/fit/spline_quality.h"
 #include "ballmap/fit/spline_untangle.h"
 #include "test_pushed_ball.h"
+#include "../fit/src/spline_energy.h"
 
 namespace ballmap {
 namespace {
@@ -305,6 +310,48 @@ TEST(SplineImprove, RaisesTheSmallestScaledJacobianOfASkewedFit) {
   EXPECT_NEAR(std::min(quality.gauss.min_scaled, quality.nodes.min_scaled), r.min_scaled_after, 1e-15);
   EXPECT_LT(r.boundary_max_move, 0.05);  // the unit ball: a tenth of an element at most, about
   for (int p : {0, 2, 3}) EXPECT_TRUE(fit.patches[p].control == ball.patches[p].control) << "patch " << p;
+}
+
+// The floor on the scaled Jacobian: 0 at and above the floor and for orthogonal columns of any
+// lengths, w (floor/s - 1)² below it, growing without bound as the columns become coplanar, and its
+// gradient equal to central differences.
+TEST(ScaledFloorTerm, ValueAndGradient) {
+  using detail::scaled_floor_term;
+  const Eigen::Matrix3d box = Eigen::Vector3d(0.1, 2.0, 7.0).asDiagonal();
+  Eigen::Matrix3d dJ = Eigen::Matrix3d::Zero();
+  EXPECT_EQ(scaled_floor_term(box, 0.05, 3.0, &dJ), 0.0);
+  EXPECT_EQ(dJ.norm(), 0.0);
+  // Shear: the third column leans over the first two, s = 1 / sqrt(1 + a²).
+  const auto sheared = [](double a) {
+    Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+    J.col(2) << a, 0, 1;
+    return J;
+  };
+  const double a = 40;  // s ≈ 0.025
+  const double s = 1 / std::sqrt(1 + a * a);
+  EXPECT_NEAR(scaled_floor_term(sheared(a), 0.05, 3.0, nullptr), 3.0 * std::pow(0.05 / s - 1, 2), 1e-12);
+  EXPECT_GT(scaled_floor_term(sheared(1e5), 0.05, 3.0, nullptr), 1e7);
+  // A rotated, column-scaled shear (scaled Jacobian 1/sqrt(901)) for the gradient.
+  Eigen::Matrix3d Rz, Rx;
+  Rz << std::cos(0.7), -std::sin(0.7), 0, std::sin(0.7), std::cos(0.7), 0, 0, 0, 1;
+  Rx << 1, 0, 0, 0, std::cos(-1.1), -std::sin(-1.1), 0, std::sin(-1.1), std::cos(-1.1);
+  Eigen::Matrix3d J = Rz * Rx * sheared(30) * Eigen::Vector3d(1.0, 2.0, 0.5).asDiagonal();
+  ASSERT_GT(J.determinant(), 0);
+  ASSERT_LT(J.determinant() / J.colwise().norm().prod(), 0.05);
+  ASSERT_GT(J.determinant() / J.colwise().norm().prod(), 0.01);
+  Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+  scaled_floor_term(J, 0.05, 2.0, &G);
+  const double h = 1e-7;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      Eigen::Matrix3d Jp = J, Jm = J;
+      Jp(r, c) += h, Jm(r, c) -= h;
+      const double fd = (scaled_floor_term(Jp, 0.05, 2.0, nullptr) - scaled_floor_term(Jm, 0.05, 2.0, nullptr)) / (2 * h);
+      EXPECT_NEAR(G(r, c), fd, 1e-5 * std::max(1.0, std::abs(fd))) << r << " " << c;
+    }
+  // Folded: the barrier's, not the floor's.
+  J.col(2) *= -1;
+  EXPECT_EQ(scaled_floor_term(J, 0.05, 2.0, nullptr), 0.0);
 }
 
 // A fit with a fold is untangle_spline's, one far from collapse needs nothing: both untouched.

@@ -125,7 +125,7 @@ void SplineEnergy::for_each_element(int p, int row_j, int row_k, const Eigen::Ma
           const int g = (ei + qi) + nu * ((ej + qj) + nv * (ek + qk));
           Eigen::Matrix3d& Gq = G[qi + n * (qj + n * qk)];
           Gq.setZero();
-          f(g, J_fit * P.normalize[g], Gq);
+          f(g, J_fit, Gq);
         }
     if (!grad) continue;
     // The transpose: T··(qi, qj, c) = Σ_qk (N, N')_c(w_qk) G columns, S·(qi, b, c) = Σ_qj ..., then Σ_qi.
@@ -177,7 +177,7 @@ void SplineEnergy::for_each_active_point(int p, int first, int last, const Eigen
     Eigen::Matrix3d J_fit = Eigen::Matrix3d::Zero();
     for (size_t q = 0; q < dN.size(); ++q) J_fit += controls.row(control[q]).transpose() * dN[q].transpose();
     Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
-    f(A, J_fit * A.normalize, G);
+    f(A, J_fit, G);
     if (grad)
       for (size_t q = 0; q < dN.size(); ++q) grad->row(control[q]) += (G * dN[q]).transpose();
   }
@@ -199,6 +199,22 @@ std::vector<SplineEnergy::Task> SplineEnergy::tasks() const {
   return tasks;
 }
 
+double scaled_floor_term(const Eigen::Matrix3d& J, double floor, double w, Eigen::Matrix3d* dJ) {
+  const double det = J.determinant();
+  const Eigen::Vector3d norms = J.colwise().norm();
+  if (!(det > 0) || !(norms.prod() > 0)) return 0;  // the barrier term is +∞ there
+  const double s = det / norms.prod();
+  if (s >= floor) return 0;
+  const double r = floor / s - 1;
+  if (dJ) {
+    // ds/dJ = s (J⁻ᵀ - [c_i / |c_i|²]_i), c_i the columns.
+    Eigen::Matrix3d ds = J.inverse().transpose();
+    for (int i = 0; i < 3; ++i) ds.col(i) -= J.col(i) / (norms(i) * norms(i));
+    *dJ += (-2 * w * r * floor / s) * ds;
+  }
+  return w * r * r;
+}
+
 double SplineEnergy::evaluate(const double* x, double eps, double* gradient) const {
   const int n = static_cast<int>(points_.size());
   std::vector<Eigen::MatrixX3d> C(n);
@@ -215,25 +231,27 @@ double SplineEnergy::evaluate(const double* x, double eps, double* gradient) con
     const PatchPoints& P = points_[p];
     const TensorVolume& V = fit_.patches[p];
     Eigen::MatrixX3d* g = gradient ? &grad[t] : nullptr;
-    // Adds w E(J) for J = J_fit · normalize and sets dJ_fit = dE/dJ_fit.
-    const auto term = [&](const Eigen::Matrix3d& J, const Eigen::Matrix3d& normalize, double w, Eigen::Matrix3d& dJ_fit) {
+    // Adds w E(J) for J = J_fit · normalize, and the scaled-Jacobian floor's term of J_fit, and
+    // sets dJ_fit = dE/dJ_fit.
+    const auto term = [&](const Eigen::Matrix3d& J_fit, const Eigen::Matrix3d& normalize, double w, Eigen::Matrix3d& dJ_fit) {
       Eigen::Matrix3d dJ;
-      energy[t] += foldover_free_energy(J, kTheta, eps, w, gradient ? &dJ : nullptr);
+      energy[t] += foldover_free_energy(J_fit * normalize, kTheta, eps, w, gradient ? &dJ : nullptr);
       ++terms[t];
       if (gradient) dJ_fit = dJ * normalize.transpose();
+      if (scaled_floor_ > 0) energy[t] += scaled_floor_term(J_fit, scaled_floor_, w, gradient ? &dJ_fit : nullptr);
     };
     switch (task.kind) {
       case Task::Kind::row:
         if (g) g->setZero(static_cast<Eigen::Index>(V.count(0)) * P.dirs[1].value.rows() * P.dirs[2].value.rows(), 3);
-        for_each_element(p, task.a, task.b, C[p], g, [&](int q, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
-          term(J, P.normalize[q], P.weight[q], dJ_fit);
+        for_each_element(p, task.a, task.b, C[p], g, [&](int q, const Eigen::Matrix3d& J_fit, Eigen::Matrix3d& dJ_fit) {
+          term(J_fit, P.normalize[q], P.weight[q], dJ_fit);
         });
         break;
       case Task::Kind::active:
         if (g) g->setZero(V.control.rows(), 3);
         for_each_active_point(p, task.a, task.b, C[p], g,
-                              [&](const ActivePoint& A, const Eigen::Matrix3d& J, Eigen::Matrix3d& dJ_fit) {
-                                term(J, A.normalize, A.weight, dJ_fit);
+                              [&](const ActivePoint& A, const Eigen::Matrix3d& J_fit, Eigen::Matrix3d& dJ_fit) {
+                                term(J_fit, A.normalize, A.weight, dJ_fit);
                               });
         break;
       case Task::Kind::surface:
@@ -304,9 +322,10 @@ std::pair<long, double> SplineEnergy::det_stats(const double* x) const {
     const PatchPoints& P = points_[p];
     for (int k = 0; k < P.elements[2]; ++k)
       for (int j = 0; j < P.elements[1]; ++j)
-        for_each_element(p, j, k, C, nullptr, [&](int, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+        for_each_element(p, j, k, C, nullptr,
+                         [&](int q, const Eigen::Matrix3d& J_fit, Eigen::Matrix3d&) { count(J_fit * P.normalize[q]); });
     for_each_active_point(p, 0, static_cast<int>(P.active.size()), C, nullptr,
-                          [&](const ActivePoint&, const Eigen::Matrix3d& J, Eigen::Matrix3d&) { count(J); });
+                          [&](const ActivePoint& A, const Eigen::Matrix3d& J_fit, Eigen::Matrix3d&) { count(J_fit * A.normalize); });
   }
   return {nonpositive, min_det};
 }

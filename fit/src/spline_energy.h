@@ -101,6 +101,11 @@ SurfaceSample surface_sample(const TensorVolume& T, const Eigen::Vector3d& uvw);
 
 // E_ε of untangle_spline over the unknowns x (3 per free dof); the fixed control points are read
 // from the patches.
+// A floor on the scaled Jacobian s = det J / (|c₁| |c₂| |c₃|) (c_i the columns of the parametric
+// Jacobian J): w (floor / s - 1)² where 0 < s < floor, else 0 (where det J <= 0 the barrier of
+// E_0 is +∞ already); with dJ non-null adds its derivative in J to *dJ. C¹ at the floor, +∞ as s → 0.
+double scaled_floor_term(const Eigen::Matrix3d& J, double floor, double w, Eigen::Matrix3d* dJ);
+
 class SplineEnergy {
  public:
   // anchor: 3 per unknown, the position a free boundary control point is tied to with weight
@@ -113,6 +118,8 @@ class SplineEnergy {
   // Adds Σ_s w_s ((n_s·r_s)² + kPointToPoint |r_s|²), r_s = x(ξ_s) - target_s, over the samples of
   // every patch (surface[p]: patch p's; null: none).
   void set_surface(const std::vector<std::vector<SurfaceSample>>* surface) { surface_ = surface; }
+  // Adds scaled_floor_term(J_fit, floor, w) at every point of the energy (0: none).
+  void set_scaled_floor(double floor) { scaled_floor_ = floor; }
   // The points at which J_fit was evaluated so far (energy terms, det_stats, check points): the
   // work of this energy, a measure of time that does not depend on the machine.
   long work() const { return work_; }
@@ -143,16 +150,16 @@ class SplineEnergy {
   std::vector<Task> tasks() const;
 
   // For every energy element of row (row_j, row_k) of patch p's element grid, in order: J_fit at
-  // its n³ Gauss points by sum factorization over the tensor-product basis, then f(g, J, G) at each
-  // (g: point index, J = J_fit · normalize) which may set G = dE/dJ_fit (3 by 3; zero if not set);
+  // its n³ Gauss points by sum factorization over the tensor-product basis, then f(g, J_fit, G) at
+  // each (g: point index) which may set G = dE/dJ_fit (3 by 3; zero if not set);
   // with grad non-null the G are pulled back to the controls, grad += Σ_g G ∇N_a, by the same
   // factorization transposed, grad holding the row's controls: control (i, f1 + b, f2 + c) at row
   // i + V.count(0) (b + (q+1) c), f1, f2 the row's first functions in v and w, q the degree in v.
   template <class F>
   void for_each_element(int p, int row_j, int row_k, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad, F&& f) const;
 
-  // f(A, J, G) at active check points first .. last - 1 of patch p (J = J_fit · A.normalize),
-  // which may set G = dE/dJ_fit (zero if not set); with grad non-null (the patch's controls by 3)
+  // f(A, J_fit, G) at active check points first .. last - 1 of patch p, which may set
+  // G = dE/dJ_fit (zero if not set); with grad non-null (the patch's controls by 3)
   // grad += G ∇N_a for the functions there.
   template <class F>
   void for_each_active_point(int p, int first, int last, const Eigen::MatrixX3d& controls, Eigen::MatrixX3d* grad,
@@ -172,6 +179,7 @@ class SplineEnergy {
   const std::vector<double>& anchor_;
   double anchor_weight_;
   const std::vector<std::vector<SurfaceSample>>* surface_ = nullptr;
+  double scaled_floor_ = 0;
   mutable long work_ = 0;
 };
 

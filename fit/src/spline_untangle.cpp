@@ -223,6 +223,36 @@ CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch
 
 namespace {
 
+// The check points of both grids of `points` where the scaled Jacobian of `state` is <= scaled_below
+// and det J_ball > 0, as (patch, grid, point).
+std::vector<std::array<int, 3>> skewed_points(const std::vector<PatchPoints>& points, const Multipatch& state,
+                                              double scaled_below) {
+  std::vector<std::array<int, 3>> skewed;
+  for (int p = 0; p < static_cast<int>(points.size()); ++p)
+    for (int grid = 0; grid < 2; ++grid) {
+      const CheckGrid& G = points[p].checks[grid];
+      const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
+      state.patches[p].for_each_grid_jacobian({G.dirs[0].node, G.dirs[1].node, G.dirs[2].node},
+                                              [&](int i, int j, int k, const Eigen::Matrix3d& J) {
+                                                const int q = i + mu * (j + mv * k);
+                                                if (G.ball_det[q] > 0 && scaled_jacobian(J) <= scaled_below)
+                                                  skewed.push_back({p, grid, q});
+                                              });
+    }
+  return skewed;
+}
+
+// Puts the skewed points that are not yet in the energy and lie on its elements into it; returns
+// how many joined.
+long activate_skewed(UntangleSetup& setup, const Multipatch& ball, const std::vector<std::array<int, 3>>& skewed) {
+  long joined = 0;
+  for (const auto& [p, grid, q] : skewed)
+    if (const PatchPoints& P = setup.points[p];
+        !P.checks[grid].is_active[q] && P.checks[grid].may_activate && P.in_energy[element_of(P, P.checks[grid], q)])
+      activate(setup, ball, p, grid, q), ++joined;
+  return joined;
+}
+
 // One stage of improve_spline: the interior control points near the low points, or (boundary) the
 // boundary ones too, tied (scaled_below 0: the volume ratio's trigger only).
 SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, double reference_volume, SplineQuality& quality,
@@ -243,24 +273,12 @@ SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, doubl
     r.seconds = seconds();
     return r;
   }
-  // The check points with a scaled Jacobian <= scaled_below (where det J_ball > 0) and their elements.
-  std::vector<std::array<int, 3>> skewed;  // (patch, grid, point)
+  // The check points with a scaled Jacobian <= scaled_below and their elements.
+  const std::vector<std::array<int, 3>> skewed =
+      scaled_below > 0 ? skewed_points(points, fit, scaled_below) : std::vector<std::array<int, 3>>{};
   std::vector<std::vector<char>> skewed_elements(points.size());
-  for (int p = 0; p < static_cast<int>(points.size()); ++p) {
-    skewed_elements[p].assign(points[p].in_energy.size(), 0);
-    for (int grid = 0; grid < 2 && scaled_below > 0; ++grid) {
-      const CheckGrid& G = points[p].checks[grid];
-      const int mu = static_cast<int>(G.dirs[0].node.size()), mv = static_cast<int>(G.dirs[1].node.size());
-      fit.patches[p].for_each_grid_jacobian({G.dirs[0].node, G.dirs[1].node, G.dirs[2].node},
-                                            [&](int i, int j, int k, const Eigen::Matrix3d& J) {
-                                              const int q = i + mu * (j + mv * k);
-                                              if (G.ball_det[q] > 0 && scaled_jacobian(J) <= scaled_below) {
-                                                skewed.push_back({p, grid, q});
-                                                skewed_elements[p][element_of(points[p], G, q)] = 1;
-                                              }
-                                            });
-    }
-  }
+  for (size_t p = 0; p < points.size(); ++p) skewed_elements[p].assign(points[p].in_energy.size(), 0);
+  for (const auto& [p, grid, q] : skewed) skewed_elements[p][element_of(points[p], points[p].checks[grid], q)] = 1;
   // The control points near the low points (the boundary ones anchored), those of their elements
   // and the nodes on the sphere there in the energy, the barrier (ε = 0) minimized from the valid fit.
   std::vector<char> movable = near_low(setup, fit, det, 1, below);
@@ -272,13 +290,11 @@ SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, doubl
     r.seconds = seconds();
     return r;
   }
-  const SplineEnergy energy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
+  SplineEnergy energy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
+  energy.set_scaled_floor(scaled_below);
   activate_low(setup, ball, det, below);
   if (boundary) activate_boundary_sides(setup, ball);
-  for (const auto& [p, grid, q] : skewed)
-    if (const PatchPoints& P = points[p]; !P.checks[grid].is_active[q] && P.checks[grid].may_activate &&
-                                          P.in_energy[element_of(P, P.checks[grid], q)])
-      activate(setup, ball, p, grid, q);
+  activate_skewed(setup, ball, skewed);
   const std::vector<double> setup_start = x;
   std::vector<double> valid = x;  // the latest state with det J > 0 at every check point
   double valid_min = r.min_det_before;
@@ -297,7 +313,10 @@ SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, doubl
     }
     valid = x, valid_min = std::min(gauss_min, node_min);
     const double e_after = energy.evaluate(x.data(), kBarrierEps, nullptr);
-    if (activate_low(setup, ball, det, below) == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
+    // Points that became skewed join the energy, so that its floor holds there too.
+    const long joined = activate_low(setup, ball, det, below) +
+                        (scaled_below > 0 ? activate_skewed(setup, ball, skewed_points(points, with_unknowns(fit, points, x), scaled_below)) : 0);
+    if (joined == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
   }
   for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());
   r.work += energy.work();
