@@ -276,7 +276,8 @@ SplineFitResult fit_spline(const TetMesh& ball, const RowMatrixX3d& source, cons
     result.surface_volume_error_before = result.quality.volume_error_rel;
     result.surface_min_scaled_before = std::min(result.quality.gauss.min_scaled, result.quality.nodes.min_scaled);
     const SplineSurfaceFitResult sf = fit_boundary_to_surface(result.spline, result.layout, source, surface, volume, result.quality,
-                                                              options.surface_above, options.refinement.above);
+                                                              options.surface_above, options.refinement.above, kSurfaceWork,
+                                                              options.improve_scaled_below);
     if (sf.free_control_points > 0) {
       say(log, "surface: ",
           sf.improved ? (sf.kept_state == SurfaceState::latest ? std::string("kept")

@@ -49,7 +49,7 @@ struct Region {
 // between_nodes (if not null): where the states tried had det J <= 0 between the check points (the
 // certificate's negative_points before untangle_between_nodes).
 SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, const SurfaceProjector& surface, double diagonal,
-                                    double reference_volume, SplineQuality& quality, double above, long work_limit,
+                                    double reference_volume, SplineQuality& quality, double above, double scaled_floor, long work_limit,
                                     const Region* region, const std::vector<PatchPoint>& extra,
                                     std::vector<PatchPoint>* between_nodes) {
   const auto start = std::chrono::steady_clock::now();
@@ -146,6 +146,7 @@ SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, con
   }
   r.samples = static_cast<long>(used.size());
   SplineEnergy energy(fit, points, setup.unknowns, setup.n, setup.anchor, setup.anchor_weight);
+  energy.set_scaled_floor(scaled_floor);
   energy.set_surface(&surf);
   activate_low(setup, ball, det, kActiveBelow);
   activate_boundary_sides(setup, ball);
@@ -307,12 +308,12 @@ std::string to_string(const std::vector<SurfaceRejection>& rejections) {
 
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
-                                               double above, double regions_above, long work_limit) {
+                                               double above, double regions_above, long work_limit, double scaled_floor) {
   const auto start = std::chrono::steady_clock::now();
   const SurfaceProjector surface(V, F);
   const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
   SplineSurfaceFitResult r =
-      surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, nullptr, {}, nullptr);
+      surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, scaled_floor, work_limit, nullptr, {}, nullptr);
   // Regional passes: one L-BFGS over the whole boundary takes steps no longer than its stiffest
   // spot allows, so where spots far apart need to move, each moves slowly; a pass over one
   // spot's region moves it farther.
@@ -326,7 +327,7 @@ SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch
     SplineSurfaceFitResult s;
     for (int retry = 0; retry <= kCheckGridRetries; ++retry) {
       std::vector<PatchPoint> folds;
-      s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, work_limit, &region, extra, &folds);
+      s = surface_pass(fit, ball, surface, diagonal, reference_volume, quality, above, scaled_floor, work_limit, &region, extra, &folds);
       r.solves += s.solves, r.repair_rounds += s.repair_rounds, r.work += s.work;
       r.passes.push_back({region.center, s.region_max_before, s.region_max_after, s.max_after, s.rms_after,
                           s.free_control_points, s.solves, s.seconds, s.kept_state, s.rejected, static_cast<int>(extra.size())});

@@ -61,7 +61,8 @@ struct SplineFitOptions {
   // If folds survive every attempt on refined knot lines, the uniform layout is tried the same way.
   int attempts = 5;
   // Quality pass on a valid fit where the volume ratio to the layout falls to improve_below of
-  // its mean or the scaled Jacobian to improve_scaled_below (improve_spline); 0 and 0: none.
+  // its mean or the scaled Jacobian to improve_scaled_below (improve_spline); 0 and 0: none. The
+  // surface pass keeps improve_scaled_below as its floor on the scaled Jacobian.
   double improve_below = 0.05;
   double improve_scaled_below = 0.05;
   // Surface pass on a valid fit where its boundary is farther than surface_above from the input

@@ -102,9 +102,11 @@ struct SplineSurfaceFitResult {
 // is still not kept and the certificate found det J <= 0 between the check points of a state it
 // tried, it runs again with those points (its negative_points) in the check grid, at most twice,
 // so the barrier holds there too. Each pass has work_limit; each try is in `passes`, with the
-// reason it was not kept.
+// reason it was not kept. scaled_floor > 0 adds improve_spline's floor on the scaled Jacobian at
+// that level to E_0, so the pull does not skew the elements it moves.
 SplineSurfaceFitResult fit_boundary_to_surface(Multipatch& fit, const Multipatch& ball, const RowMatrixX3d& V,
                                                const RowMatrixX3i& F, double reference_volume, SplineQuality& quality,
-                                               double above, double regions_above = 0, long work_limit = kSurfaceWork);
+                                               double above, double regions_above = 0, long work_limit = kSurfaceWork,
+                                               double scaled_floor = 0);
 
 }  // namespace ballmap
