@@ -99,13 +99,13 @@ struct SurfaceSample {
 // values (target, normal and weight left to the caller).
 SurfaceSample surface_sample(const TensorVolume& T, const Eigen::Vector3d& uvw);
 
-// E_ε of untangle_spline over the unknowns x (3 per free dof); the fixed control points are read
-// from the patches.
 // A floor on the scaled Jacobian s = det J / (|c₁| |c₂| |c₃|) (c_i the columns of the parametric
 // Jacobian J): w (floor / s - 1)² where 0 < s < floor, else 0 (where det J <= 0 the barrier of
 // E_0 is +∞ already); with dJ non-null adds its derivative in J to *dJ. C¹ at the floor, +∞ as s → 0.
 double scaled_floor_term(const Eigen::Matrix3d& J, double floor, double w, Eigen::Matrix3d* dJ);
 
+// E_ε of untangle_spline over the unknowns x (3 per free dof); the fixed control points are read
+// from the patches.
 class SplineEnergy {
  public:
   // anchor: 3 per unknown, the position a free boundary control point is tied to with weight

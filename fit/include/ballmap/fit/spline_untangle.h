@@ -143,16 +143,16 @@ CertificateRepairResult untangle_between_nodes(Multipatch& fit, const Multipatch
 // E_0), and the skewed points join the energy. Each stage: L-BFGS solves (at most 100 iterations
 // each); after each solve both check grids are evaluated: a check point folded outside the energy
 // joins it and the solve is undone; new points with D <= below (and, in the second stage, with a
-// scaled Jacobian <= scaled_below) join it. It ends when a solve lowers E by less
-// than 10⁻³ relatively and no point joins, when a fold would need no new point, or at work_limit
+// scaled Jacobian <= scaled_below) join it. It ends when a solve lowers E by less than 10⁻³
+// relatively and no point joins, when a fold would need no new point, or at work_limit
 // (untangle_spline's unit; the second stage has what the first left). Its latest valid state is
 // written back if it raises the smallest D over the check points or spline_quality's smallest
 // scaled Jacobian, lowers neither (D not below min(D before, below)) and spline_quality's
 // certificate finds no more negative elements; every other control point stays bit for bit. E_0
 // is smallest where J is a similarity of volume ratio 1 relative to the ball layout, where the
 // scaled Jacobian is the layout's; the floor lifts the parametric scaled Jacobian itself where E_0
-// alone would trade it for volume. A fit with det J <= 0 somewhere, or with every D > below and every scaled Jacobian >
-// scaled_below, is left untouched.
+// alone would trade it for volume. A fit with det J <= 0 somewhere, or with every D > below and
+// every scaled Jacobian > scaled_below, is left untouched.
 struct SplineImproveResult {
   bool improved = false;
   double min_det_before = 0, min_det_after = 0;        // smallest D over both check grids
