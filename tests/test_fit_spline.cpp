@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // fit_spline, the whole fit as one call: an affine image of the ball is fitted valid and close, a
 // boundary beyond the limit is judged, given knot lines are kept, refinement refines, logs it and
-// drops a round that does not pay, local smoothing takes the folds of a noisy map, bad options are refused.
+// drops a round that does not pay, local smoothing takes the folds of a noisy map, bad options are
+// refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
