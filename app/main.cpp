@@ -14,13 +14,27 @@
 
 namespace {
 
+// A number >= 0 (or > 0), named in the message as the user wrote it; CLI11's own NonNegativeNumber
+// prints its range up to DBL_MAX in full.
+CLI::Validator number_at_least_zero(bool strictly) {
+  return CLI::Validator(
+      [strictly](std::string& text) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(text, v) || !(strictly ? v > 0 : v >= 0))
+          return "must be a number " + std::string(strictly ? "> 0" : ">= 0") + ", got '" + text + "'";
+        return {};
+      },
+      strictly ? "NUMBER > 0" : "NUMBER >= 0");
+}
+const CLI::Validator kNonNegative = number_at_least_zero(false), kPositive = number_at_least_zero(true);
+
 void add_surface_options(CLI::App* cmd, ballmap::SurfaceMeshingOptions& surface) {
   cmd->add_option("--cell-size", surface.cell_size,
                   "for surface input: target tet size in input units (default: automatic)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--target-vertices", surface.target_vertices,
                   "for surface input: approximate number of vertices wanted (overrides --cell-size)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--feature-angle", surface.feature_angle,
                   "for surface input: edges sharper than this dihedral angle (degrees) are kept")
       ->check(CLI::Range(0.0, 180.0));
@@ -67,7 +81,7 @@ int main(int argc, char** argv) {
   CLI::App* make = app.add_subcommand("make-example", "mesh one of the built-in example shapes with CGAL Mesh_3");
   make->add_option("NAME", example, "shape: " + example_list())->required();
   make->add_option("-o,--output", out, "output mesh (.mesh .vtu .msh)")->required();
-  make->add_option("--size", size, "target edge length (default: the shape's own)")->check(CLI::PositiveNumber);
+  make->add_option("--size", size, "target edge length (default: the shape's own)")->check(kPositive);
 
   MapCommand map_cmd;
   CLI::App* map = app.add_subcommand("map", "map IN onto the unit ball by the volume-preserving map (Alg. 1-4)");
@@ -76,14 +90,14 @@ int main(int argc, char** argv) {
   map->add_option("--report", map_cmd.report, "write the JSON report here");
   map->add_option("--svg", map_cmd.svg_dir, "write distortion histograms (harmonic vs OMT) into this folder");
   map->add_option("--morph", map_cmd.morph_frames, "write N morphing frames (source to ball) as a .pvd collection")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   map->add_option("--sphere-method", map_cmd.sphere_method, "progressive (default: no squeezed thin parts), conformal (the paper's harmonic map, fast) or diffusion (the paper's Alg. 1 as written)")
       ->check(CLI::IsMember({"conformal", "progressive", "diffusion"}));
   auto add_omt_options = [](CLI::App* cmd, MapCommand& m) {
     cmd->add_option("--tolerance", m.tolerance, "OMT stop: max relative cell mass error (default 1e-6)")
         ->check(CLI::Range(1e-14, 1.0));
     cmd->add_option("--max-iterations", m.max_iterations, "OMT Newton iteration limit (default 100)")
-        ->check(CLI::PositiveNumber);
+        ->check(kPositive);
   };
   add_omt_options(map, map_cmd);
   map->add_flag("!--no-repair", map_cmd.repair, "skip the flip repair (flipfix/) of the ball map");
@@ -106,7 +120,7 @@ int main(int argc, char** argv) {
     cmd->add_option("--elements", fit.elements, "elements per patch direction")->capture_default_str()->check(CLI::Range(1, 64));
     cmd->add_option("--smoothing", fit.smoothing, "curvature penalty weight, relative to the model size")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNonNegative);
     cmd->add_option("--local-smoothing", fit.local_smoothing,
                     "at most this many rounds raising the curvature penalty where the least-squares fit folds (0: none)")
         ->capture_default_str()
@@ -115,17 +129,17 @@ int main(int argc, char** argv) {
                     "seven patches: halve the knot spans under boundary elements farther than this fraction of the "
                     "diagonal from the surface (0: uniform knots)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNonNegative);
     cmd->add_option("--surface-above", fit.surface_above,
                     "pull the valid fit's boundary onto the input surface where it is farther than this fraction of "
                     "the diagonal, keeping det J > 0 (0: off)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNonNegative);
     cmd->add_option("--max-boundary-error", fit.max_boundary_error,
                     "did not converge (exit 3) where the spline's boundary stays farther than this fraction of the "
                     "diagonal from the input surface (0: not judged)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNonNegative);
     cmd->add_option("--refine-rounds", fit.refine_rounds, "at most this many refinement rounds")
         ->capture_default_str()
         ->check(CLI::Range(0, 8));
@@ -176,7 +190,7 @@ int main(int argc, char** argv) {
   add_surface_options(run, run_cmd.map.surface);
 
   int threads = 0;
-  app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "worker threads (default: all cores)")->check(kNonNegative);
 
   try {
     app.parse(argc, argv);

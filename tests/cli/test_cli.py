@@ -251,6 +251,11 @@ expect(code == 3 and not os.path.exists(far_spline) and ffit.get("converged") is
        and ffit.get("boundary_max_error_rel") == fit.get("boundary_max_error_rel") > 0.001
        and len(lines) == 1 and "from the input surface (limit 0.001" in lines[0],
        "fit --max-boundary-error below the boundary's error: exit 3, no spline, the error named: %s" % err.strip()[-300:])
+# A negative number where one >= 0 is wanted: exit 2, the option and the value named, nothing written.
+neg_spline = os.path.join(work, "negative.xml")
+code, out, err = run("fit", ball, "-o", neg_spline, "--max-boundary-error", "-0.5")
+expect(code == 2 and not os.path.exists(neg_spline) and "--max-boundary-error: must be a number >= 0, got '-0.5'" in err
+       and len(err) < 200, "fit --max-boundary-error -0.5: exit 2, the option and value named: %s" % err.strip()[-300:])
 harmonic_report = os.path.join(work, "fit-harmonic.json")
 code, out, err = run("fit", ball, "-o", os.path.join(work, "harmonic.xml"), "--elements", "4", "--map", "harmonic",
                      "--report", harmonic_report, "--knot-lines", fit_report)
