@@ -314,8 +314,8 @@ SplineImproveResult improve_stage(Multipatch& fit, const Multipatch& ball, doubl
     valid = x, valid_min = std::min(gauss_min, node_min);
     const double e_after = energy.evaluate(x.data(), kBarrierEps, nullptr);
     // Points that became skewed join the energy, so that its floor holds there too.
-    const long joined = activate_low(setup, ball, det, below) +
-                        (scaled_below > 0 ? activate_skewed(setup, ball, skewed_points(points, with_unknowns(fit, points, x), scaled_below)) : 0);
+    long joined = activate_low(setup, ball, det, below);
+    if (scaled_below > 0) joined += activate_skewed(setup, ball, skewed_points(points, with_unknowns(fit, points, x), scaled_below));
     if (joined == 0 && e_before - e_after <= kEnergyTolerance * e_after) break;
   }
   for (const PatchPoints& P : points) r.active_points += static_cast<long>(P.active.size());

@@ -49,8 +49,8 @@ struct Region {
 // between_nodes (if not null): where the states tried had det J <= 0 between the check points (the
 // certificate's negative_points before untangle_between_nodes).
 SplineSurfaceFitResult surface_pass(Multipatch& fit, const Multipatch& ball, const SurfaceProjector& surface, double diagonal,
-                                    double reference_volume, SplineQuality& quality, double above, double scaled_floor, long work_limit,
-                                    const Region* region, const std::vector<PatchPoint>& extra,
+                                    double reference_volume, SplineQuality& quality, double above, double scaled_floor,
+                                    long work_limit, const Region* region, const std::vector<PatchPoint>& extra,
                                     std::vector<PatchPoint>* between_nodes) {
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
